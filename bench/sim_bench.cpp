@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "sim/beam_solver.h"
+#include "sim/kernel_data.h"
 #include "sim/leaves.h"
 #include "sim/paper_solver.h"
 #include "../tests/sim_trees.h"
@@ -110,6 +111,29 @@ void BM_OneTree50k_Beam(benchmark::State& s) { BM_OneTree50k(s, SolverKind::Beam
 void BM_OneTree50k_Paper(benchmark::State& s) { BM_OneTree50k(s, SolverKind::Paper); }
 BENCHMARK(BM_OneTree50k_Beam)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_OneTree50k_Paper)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// The beam solver alone (no leaves) on the big tree: the pose-and-load kernel in AVX2 lanes
+// (arg 1 = 1) or the portable lanes (0), same results bit for bit; wind sampled every step.
+void BM_BeamSolver50k(benchmark::State& state) {
+  static BigTree big;
+  const int threads = int(state.range(0));
+  const bool was = sim::set_simd_avx2_enabled(state.range(1) != 0);
+  sim::BeamSolver solver(std::make_shared<sim::BeamModel>(big.tree, WoodParams{}, big.sim), big.tree);
+  solver.set_threads(threads);
+  const sim::WindSampler w = [&](double t, sim::WindLattice& l) {
+    big.wind.velocity_batch(l.points.data(), l.points.size(), t, l.v.data());
+  };
+  double t = 0.0;
+  for (auto _ : state) {
+    solver.step(t, 1.0 / 30.0, w);
+    t += 1.0 / 30.0;
+  }
+  sim::set_simd_avx2_enabled(was);
+  const double segs = double(big.tree.skeleton.size());
+  state.counters["segment_steps_per_s"] = benchmark::Counter(segs, benchmark::Counter::kIsIterationInvariantRate);
+  state.counters["avx2"] = double(sim::simd_avx2_enabled() && state.range(1) != 0);
+}
+BENCHMARK(BM_BeamSolver50k)->ArgsProduct({{1, 2}, {0, 1}})->Unit(benchmark::kMillisecond)->UseRealTime();
 
 // Leaves alone: leaf-steps per second on the big tree's 147k leaves (segment pose fixed).
 void BM_Leaves(benchmark::State& state) {

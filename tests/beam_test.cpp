@@ -7,7 +7,11 @@
 #include <memory>
 #include <vector>
 
+#include <cstring>
+
 #include "sim/beam_solver.h"
+#include "sim/kernel_data.h"
+#include "treesway/tree/tree_params.h"
 #include "sim_trees.h"
 
 using namespace treesway;
@@ -241,6 +245,81 @@ TEST(BeamHierarchy, LoadOnAChildBendsItsParent) {
   solver.solve_static(0.0, kCalm);
   const size_t trunk_tip = size_t(tree.skeleton.branches[0].segment_count - 1);
   EXPECT_GT(solver.pose().base[trunk_tip].y - tree.skeleton.base[trunk_tip].y, 1e-4f);
+}
+
+// The lane groups: every branch in exactly one lane, every segment in exactly one lane step,
+// each level after the one it hangs from, a group as long as its longest branch.
+TEST(BeamLanes, GroupsCoverEveryBranchAndSegmentOnce) {
+  const Tree tree = generate_tree(load_preset("oak"), 3);
+  const BeamModel model(tree, WoodParams{}, SimParams{});
+  const auto& groups = model.lane_groups();
+  const auto& steps = model.lane_steps();
+  const auto& brs = model.branches();
+  std::vector<int> branch_seen(brs.size(), 0), seg_seen(tree.skeleton.size(), 0), level_of(brs.size(), -1);
+  int level = 0;
+  for (const auto& range : model.level_groups()) {
+    for (int32_t g = range.first; g < range.second; ++g) {
+      const BeamLaneGroup& G = groups[size_t(g)];
+      int32_t longest = 0;
+      for (int l = 0; l < kLanes; ++l) {
+        const int32_t b = G.branch[l];
+        if (b < 0) continue;
+        ++branch_seen[size_t(b)];
+        level_of[size_t(b)] = level;
+        longest = std::max(longest, brs[size_t(b)].count);
+        for (int32_t k = 0; k < G.steps; ++k) {
+          const int32_t s = steps[size_t(G.first_step + k)].seg[l];
+          if (k < brs[size_t(b)].count) {
+            EXPECT_EQ(s, brs[size_t(b)].first + k);
+            if (s >= 0) ++seg_seen[size_t(s)];
+          } else {
+            EXPECT_EQ(s, -1) << "padding after the branch's last segment";
+          }
+        }
+      }
+      EXPECT_EQ(G.steps, longest);
+    }
+    ++level;
+  }
+  for (size_t b = 0; b < brs.size(); ++b) {
+    EXPECT_EQ(branch_seen[b], 1) << "branch " << b;
+    if (b > 0) EXPECT_EQ(level_of[b], level_of[size_t(tree.skeleton.branches[b].parent_branch)] + 1) << b;
+  }
+  for (size_t i = 0; i < seg_seen.size(); ++i) EXPECT_EQ(seg_seen[i], 1) << "segment " << i;
+  EXPECT_GT(model.level_groups().size(), 2u);
+}
+
+// The AVX2 kernel and the portable one run the same operations in the same order: a real
+// preset tree in gusty 45 m/s wind (bends reach the max_bend limit) with an external load
+// gives the same poses, modal states and loads bit for bit.
+TEST(BeamLanes, Avx2AndPortableKernelsAgreeBitForBit) {
+  const bool had_avx2 = set_simd_avx2_enabled(true);
+  if (!simd_avx2_enabled()) GTEST_SKIP() << "this CPU or build has no AVX2 kernels";
+  const Tree tree = generate_tree(load_preset("willow"), 2);
+  SimParams sim;
+  sim.max_bend_deg = 6.0;  // small, so the limit is hit often
+  auto model = std::make_shared<BeamModel>(tree, WoodParams{}, sim);
+  auto run = [&](bool avx2, int threads) {
+    set_simd_avx2_enabled(avx2);
+    auto solver = std::make_unique<BeamSolver>(model, tree);
+    solver->set_threads(threads);
+    solver->set_external_loads({{int32_t(tree.skeleton.size() / 2), 0.5f, Vec3(40.0f, -20.0f, 5.0f)}});
+    const auto wind = analytic_wind(45.0);
+    for (int k = 0; k < 150; ++k) solver->step(k / 30.0, 1.0 / 30.0, wind);
+    return solver;
+  };
+  const auto a = run(true, 1), b = run(false, 1), c = run(true, 2);
+  set_simd_avx2_enabled(had_avx2);
+  const size_t n = tree.skeleton.size();
+  for (const BeamSolver* other : {b.get(), c.get()}) {
+    EXPECT_EQ(0, std::memcmp(a->pose().rotation.data(), other->pose().rotation.data(), n * sizeof(Quat)));
+    EXPECT_EQ(0, std::memcmp(a->pose().base.data(), other->pose().base.data(), n * sizeof(Vec3)));
+    EXPECT_EQ(0, std::memcmp(a->state().data(), other->state().data(), a->state().size() * sizeof(BranchState)));
+  }
+  // And the wind really moved it, up to the bend limit somewhere.
+  float moved = 0.0f;
+  for (size_t i = 0; i < n; ++i) moved = std::max(moved, glm::length(a->pose().base[i] - tree.skeleton.base[i]));
+  EXPECT_GT(moved, 0.2f);
 }
 
 }  // namespace

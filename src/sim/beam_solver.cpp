@@ -86,20 +86,6 @@ double interp(const std::vector<double>& s, const std::vector<double>& f, double
   return f[g - 1] + (f[g] - f[g - 1]) * u;
 }
 
-std::vector<std::pair<int32_t, int32_t>> level_ranges_of(const Skeleton& sk) {
-  std::vector<std::pair<int32_t, int32_t>> r;
-  const auto nb = static_cast<int32_t>(sk.branches.size());
-  // Level of a branch = its depth in the branch tree (parents come first).
-  std::vector<int> depth(size_t(nb), 0);
-  for (int32_t b = 1; b < nb; ++b) depth[b] = depth[sk.branches[b].parent_branch] + 1;
-  int32_t start = 0;
-  for (int32_t b = 1; b <= nb; ++b) {
-    if (b < nb && depth[b] < depth[b - 1]) return {{0, nb}};  // not level by level: serial
-    if (b == nb || depth[b] != depth[b - 1]) r.emplace_back(start, b), start = b;
-  }
-  return r;
-}
-
 }  // namespace
 
 ModeStep mode_step(double w, double z, double dt) {
@@ -247,7 +233,6 @@ BeamModel::BeamModel(const Tree& tree, const WoodParams& wood, const SimParams& 
   box_lo_ = lo - pad;
   box_hi_ = hi + pad;
 
-  levels_ = level_ranges_of(sk);
   // Per branch: the grid, the two static shapes, the Ritz eigenproblem, the modes.
   std::vector<double> s, ei, mu, pm_tip, pm_mass, m1, m2, sl1, sl2, w1, w2, f;
   for (size_t b = 0; b < sk.branches.size(); ++b) {
@@ -396,6 +381,64 @@ BeamModel::BeamModel(const Tree& tree, const WoodParams& wood, const SimParams& 
       }
     }
   }
+  build_lane_groups(sk);
+}
+
+void BeamModel::build_lane_groups(const Skeleton& sk) {
+  const size_t nb = branches_.size();
+  std::vector<int32_t> depth(nb, 0);
+  parent_segment_.resize(nb);
+  int32_t max_depth = 0;
+  for (size_t b = 0; b < nb; ++b) {
+    TREESWAY_CHECK(branches_[b].count > 0, "a branch without segments");
+    parent_segment_[b] = branches_[b].parent_segment;
+    if (b == 0) continue;
+    const int32_t p = sk.branches[b].parent_branch;
+    TREESWAY_CHECK(p >= 0 && size_t(p) < b, "branches must come after their parents");
+    depth[b] = depth[size_t(p)] + 1;
+    max_depth = std::max(max_depth, depth[b]);
+  }
+  std::vector<std::vector<int32_t>> by_level(size_t(max_depth) + 1);
+  for (size_t b = 0; b < nb; ++b) by_level[size_t(depth[b])].push_back(int32_t(b));
+  lane_steps_.clear();
+  lane_groups_.clear();
+  level_groups_.clear();
+  for (auto& level : by_level) {
+    // Longest first, so that the branches sharing a group are of similar length and few lanes
+    // idle on padding (stable: the grouping depends only on the tree).
+    std::stable_sort(level.begin(), level.end(),
+                     [&](int32_t x, int32_t y) { return branches_[size_t(x)].count > branches_[size_t(y)].count; });
+    const auto g_begin = int32_t(lane_groups_.size());
+    for (size_t i = 0; i < level.size(); i += kLanes) {
+      BeamLaneGroup g;
+      g.first_step = int32_t(lane_steps_.size());
+      g.steps = branches_[size_t(level[i])].count;
+      for (int l = 0; l < kLanes && i + size_t(l) < level.size(); ++l) g.branch[l] = level[i + size_t(l)];
+      for (int32_t k = 0; k < g.steps; ++k) {
+        BeamLaneStep st{};
+        for (int l = 0; l < kLanes; ++l) {
+          st.rel[3][l] = 1.0f;  // padding: identity, no offset, no load
+          st.seg[l] = -1;
+          if (g.branch[l] < 0) continue;
+          const BeamBranch& br = branches_[size_t(g.branch[l])];
+          if (k >= br.count) continue;
+          const int32_t i_seg = br.first + k;
+          const BeamSegment& bs = segs_[size_t(i_seg)];
+          st.rel[0][l] = bs.rel.x, st.rel[1][l] = bs.rel.y, st.rel[2][l] = bs.rel.z, st.rel[3][l] = bs.rel.w;
+          st.off[0][l] = bs.off.x, st.off[1][l] = bs.off.y, st.off[2][l] = bs.off.z;
+          st.half_len[l] = bs.half_len;
+          st.dslope[0][l] = bs.dslope[0], st.dslope[1][l] = bs.dslope[1];
+          st.phi[0][l] = bs.phi[0], st.phi[1][l] = bs.phi[1];
+          st.drag_k[l] = bs.drag_k;
+          st.leaf_k[l] = bs.leaf_k;
+          st.seg[l] = i_seg;
+        }
+        lane_steps_.push_back(st);
+      }
+      lane_groups_.push_back(g);
+    }
+    level_groups_.emplace_back(g_begin, int32_t(lane_groups_.size()));
+  }
 }
 
 const std::vector<ModeStep>& BeamModel::steps_for(double dt) const {
@@ -412,7 +455,8 @@ const std::vector<ModeStep>& BeamModel::steps_for(double dt) const {
 
 size_t BeamModel::bytes() const {
   return segs_.size() * sizeof(BeamSegment) + branches_.size() * sizeof(BeamBranch) + phi_tip_.size() * sizeof(float) +
-         steps_.size() * sizeof(ModeStep);
+         steps_.size() * sizeof(ModeStep) + lane_steps_.size() * sizeof(BeamLaneStep) +
+         lane_groups_.size() * sizeof(BeamLaneGroup) + parent_segment_.size() * sizeof(int32_t);
 }
 
 BeamSolver::BeamSolver(std::shared_ptr<const BeamModel> model, const Tree& tree) : model_(std::move(model)) {
@@ -433,113 +477,50 @@ void BeamSolver::set_external_loads(std::vector<ExternalLoad> loads) {
 double BeamSolver::trunk_frequency_hz() const { return model_->branches()[0].omega[0] / (2.0 * kPi); }
 
 void BeamSolver::pose_and_loads() {
-  const auto& brs = model_->branches();
-  if (threads_ <= 1) {
-    pose_branches(0, brs.size());
-  } else {
-    // Level by level; within a level, fixed blocks of branches (parallel_for), each writing
-    // only its own segments and loads: the same result at any thread count.
-    for (const auto& range : model_->level_ranges()) {
-      // A plain copy, not a structured binding: clang 14 (the fuzz build) cannot capture
-      // structured bindings in a lambda.
-      const auto lo = size_t(range.first), hi = size_t(range.second);
-      const size_t n = hi - lo;
-      if (n < 64) {
-        pose_branches(lo, hi);
-        continue;
-      }
-      parallel_for(n, threads_, [&](size_t b, size_t e) { pose_branches(lo + b, lo + e); });
+  // Level by level; within a level, fixed blocks of lane groups (parallel_for), each writing
+  // only its own segments and loads: the same result at any thread count.
+  for (const auto& range : model_->level_groups()) {
+    const int32_t g0 = range.first, n = range.second - range.first;
+    if (threads_ <= 1 || n < 8) {
+      pose_groups(g0, g0 + n);
+      continue;
     }
+    parallel_for(size_t(n), threads_, [&](size_t b, size_t e) { pose_groups(g0 + int32_t(b), g0 + int32_t(e)); });
   }
   add_external_loads();
   gather_children();
 }
 
-void BeamSolver::pose_branches(size_t b_begin, size_t b_end) {
-  const BeamSegment* segs = model_->segments().data();
-  const auto& brs = model_->branches();
-  Quat* rot = pose_.rotation.data();
-  Vec3* base = pose_.base.data();
-  const float maxb = model_->max_bend(), maxb2 = maxb * maxb, inv_ur = model_->inv_reconfiguration_speed();
-  for (size_t b = b_begin; b < b_end; ++b) {
-    const BeamBranch& br = brs[b];
-    const BranchState& st = state_[b];
-    BranchLoad& ld = load_[b];
-    Quat rp(1.0f, 0.0f, 0.0f, 0.0f);
-    Vec3 bp(0.0f), ex, ey, ez;
-    if (br.parent_segment >= 0) {
-      rp = rot[br.parent_segment];
-      bp = base[br.parent_segment];
-      axes(rp, ex, ey, ez);
-      ld.ex = ex;
-      ld.ey = ey;
-      ld.ez = ez;
-    } else {
-      ld.ex = Vec3(1, 0, 0);
-      ld.ey = Vec3(0, 1, 0);
-      ld.ez = Vec3(0, 0, 1);
-    }
-    float f0 = 0, f1 = 0, f2 = 0, f3 = 0, c0 = 0, c1 = 0, csum = 0;
-    Vec3 total(0.0f), m0(0.0f), m1(0.0f), m2(0.0f);  // moment tensor columns: sum F r_k
-    const Vec3 origin = bp + rp * segs[br.first].off;  // this branch's base (posed)
-    const int32_t end = br.first + br.count;
-    for (int32_t i = br.first; i < end; ++i) {
-      const BeamSegment& sg = segs[i];
-      // Bend relative to the predecessor from the modal slope difference at the midpoints.
-      float tx = sg.dslope[0] * st.q[0] + sg.dslope[1] * st.q[1];
-      float ty = sg.dslope[0] * st.q[2] + sg.dslope[1] * st.q[3];
-      float a2 = tx * tx + ty * ty;
-      if (a2 > maxb2) {
-        const float sc = maxb / std::sqrt(a2);
-        tx *= sc, ty *= sc, a2 = maxb2;
-      }
-      // Rotation vector (-ty, tx, 0): bending toward +x turns the axis about +y. Unit
-      // quaternion (cos(a/2), r sin(a/2)/a) by its Taylor series: |a| <= max_bend (< pi/2)
-      // keeps the error below 1e-6 at 25 degrees, and no sqrt or normalisation is needed.
-      const float cw = 1.0f - a2 * (1.0f / 8.0f) + a2 * a2 * (1.0f / 384.0f);
-      const float sh = 0.5f - a2 * (1.0f / 48.0f) + a2 * a2 * (1.0f / 3840.0f);
-      const Quat bend(cw, -ty * sh, tx * sh, 0.0f);
-      bp = bp + rp * sg.off;
-      // Products of unit quaternions stay unit to rounding (~1e-7 per product), so the chain
-      // is not renormalised per segment.
-      rp = rp * sg.rel * bend;
-      rot[i] = rp;
-      base[i] = bp;
-      axes(rp, ex, ey, ez);
-      const Vec3 mid = bp + ez * sg.half_len;
-      // The wind relative to the moving branch, linearised: the drag on the absolute wind here,
-      // and the part from the motion (own modes and every ancestor's) as implicit damping.
-      Vec3 w = lattice_.sample(mid);
-      w -= ez * glm::dot(w, ez);  // only the part across the (deformed) axis loads it
-      const float wm = std::sqrt(glm::dot(w, w));
-      const float k = sg.drag_k + sg.leaf_k / (1.0f + wm * inv_ur);  // leaves reconfigure
-      const Vec3 F = w * (k * wm);
-      const float Fx = glm::dot(F, ex), Fy = glm::dot(F, ey);
-      f0 += Fx * sg.phi[0];
-      f1 += Fx * sg.phi[1];
-      f2 += Fy * sg.phi[0];
-      f3 += Fy * sg.phi[1];
-      // Linearised drag on the own motion: dF/dv = k (|w| I + w w^T / |w|) ~ 2 k |w| along
-      // the wind; plus k |v| so that motion in still air is damped quadratically.
-      const float vx = sg.phi[0] * st.v[0] + sg.phi[1] * st.v[1];
-      const float vy = sg.phi[0] * st.v[2] + sg.phi[1] * st.v[3];
-      const float c = k * (2.0f * wm + std::sqrt(vx * vx + vy * vy));
-      c0 += c * sg.phi[0] * sg.phi[0];
-      c1 += c * sg.phi[1] * sg.phi[1];
-      csum += c;
-      total += F;
-      const Vec3 r = mid - origin;
-      m0 += F * r.x;
-      m1 += F * r.y;
-      m2 += F * r.z;
-    }
-    ld.f[0] = f0, ld.f[1] = f1, ld.f[2] = f2, ld.f[3] = f3;
-    ld.ca[0] = c0, ld.ca[1] = c1;
-    ld.csum = csum;
-    ld.total = total;
-    ld.moment = Mat3(m0, m1, m2);
-  }
+void BeamSolver::pose_groups(int32_t g0, int32_t g1) {
+  static_assert(sizeof(Quat) == 4 * sizeof(float) && sizeof(Vec3) == 3 * sizeof(float), "packed glm types");
+  static_assert(sizeof(BranchState) == 8 * sizeof(float), "q[4], v[4]");
+  BeamKernelArgs a;
+  a.steps = model_->lane_steps().data();
+  a.groups = model_->lane_groups().data();
+  a.parent_segment = model_->parent_segments().data();
+  a.state = &state_.data()->q[0];
+  a.lattice.v = &lattice_.v.data()->x;
+  a.lattice.n = lattice_.n;
+  for (int c = 0; c < 3; ++c) a.lattice.lo[c] = lattice_.lo[c], a.lattice.scale[c] = lattice_.scale[c];
+  a.max_bend = model_->max_bend();
+  a.inv_ur = model_->inv_reconfiguration_speed();
+  a.rot = &pose_.rotation.data()->x;  // GLM_FORCE_XYZW_ONLY: x, y, z, w
+  a.base = &pose_.base.data()->x;
+  a.loads = load_.data();
+  if (simd_avx2_enabled())
+    beam_pose_groups_avx2(a, g0, g1);
+  else
+    beam_pose_groups_scalar(a, g0, g1);
 }
+
+namespace {
+Vec3 vec3_of(const float* p) { return Vec3(p[0], p[1], p[2]); }
+Mat3 mat3_of(const float* p) { return Mat3(vec3_of(p), vec3_of(p + 3), vec3_of(p + 6)); }
+void store(const Vec3& v, float* p) { p[0] = v.x, p[1] = v.y, p[2] = v.z; }
+void store(const Mat3& m, float* p) {
+  for (int c = 0; c < 3; ++c) store(m[c], p + 3 * c);
+}
+}  // namespace
 
 void BeamSolver::add_external_loads() {
   const BeamSegment* segs = model_->segments().data();
@@ -570,10 +551,10 @@ void BeamSolver::add_external_loads() {
       ld.f[1] += Fx * phi[1];
       ld.f[2] += Fy * phi[0];
       ld.f[3] += Fy * phi[1];
-      ld.total += e.force;
+      store(vec3_of(ld.total) + e.force, ld.total);
       const Vec3 r = base[i] + (rot[i] * Vec3(0, 0, 1)) * (2.0f * sg.half_len * std::clamp(e.at, 0.0f, 1.0f)) -
                      base[br.first];
-      ld.moment += glm::outerProduct(e.force, r);
+      store(mat3_of(ld.moment) + glm::outerProduct(e.force, r), ld.moment);
     }
   }
 }
@@ -584,20 +565,22 @@ void BeamSolver::gather_children() {
   const auto& brs = model_->branches();
   for (size_t b = brs.size(); b-- > 1;) {
     const BeamBranch& br = brs[b];
-    BranchLoad& c = load_[b];
+    const BranchLoad& c = load_[b];
     BranchLoad& p = load_[br.parent_branch];
+    const Vec3 total = vec3_of(c.total), ex = vec3_of(c.ex), ey = vec3_of(c.ey), ez = vec3_of(c.ez);
+    const Mat3 moment = mat3_of(c.moment);
     // Force and moment about the attach point: f = (F.e) psi(s_c) + (e^T T a) psi'(s_c).
-    const float Fx = glm::dot(c.total, c.ex), Fy = glm::dot(c.total, c.ey);
-    const Vec3 Ta = c.moment * c.ez;  // sum F (r.a)
-    const float Mx = glm::dot(c.ex, Ta), My = glm::dot(c.ey, Ta);
+    const float Fx = glm::dot(total, ex), Fy = glm::dot(total, ey);
+    const Vec3 Ta = moment * ez;  // sum F (r.a)
+    const float Mx = glm::dot(ex, Ta), My = glm::dot(ey, Ta);
     p.f[0] += Fx * br.phi_att[0] + Mx * br.slope_att[0];
     p.f[1] += Fx * br.phi_att[1] + Mx * br.slope_att[1];
     p.f[2] += Fy * br.phi_att[0] + My * br.slope_att[0];
     p.f[3] += Fy * br.phi_att[1] + My * br.slope_att[1];
     // Move the child's moment to the parent's base: T_p += T_c + F_c (P_c - P_p)^T.
     const Vec3 d = pose_.base[br.first] - pose_.base[brs[br.parent_branch].first];
-    p.moment += c.moment + glm::outerProduct(c.total, d);
-    p.total += c.total;
+    store(mat3_of(p.moment) + moment + glm::outerProduct(total, d), p.moment);
+    store(vec3_of(p.total) + total, p.total);
     // The child's drag also resists the parent's motion (its attach point moves with psi(s_c)):
     // implicit damping on the parent's modes, never an explicit, lagged drag force (which
     // grows with the speed and blows up once c dt / m > 2).

@@ -11,6 +11,7 @@
 #include <mutex>
 #include <vector>
 
+#include "sim/kernel_data.h"
 #include "sim/tree_solver.h"
 #include "treesway/sim/sim_params.h"
 #include "treesway/tree/skeleton.h"
@@ -18,7 +19,8 @@
 
 namespace treesway::sim {
 
-/// Per segment, read every step: 64 bytes, one cache line.
+/// Per segment (cold since the lane kernels, sim/beam_kernel.h, read BeamLaneStep instead):
+/// external loads and tests use it.
 struct alignas(64) BeamSegment {
   Quat rel;          ///< rest rotation relative to its predecessor's frame
   Vec3 off;          ///< base offset in the predecessor's frame (rest), m
@@ -66,10 +68,15 @@ class BeamModel {
   Vec3 box_hi() const { return box_hi_; }
   int lattice_n() const { return lattice_n_; }
   float inv_reconfiguration_speed() const { return inv_ur_; }
-  /// Branch index ranges [first, second) of equal level: breadth-first order makes each
-  /// level contiguous, and a level depends only on the levels before it, so the branches of
-  /// one level can be posed in parallel. One range covering all when the order is not by level.
-  const std::vector<std::pair<int32_t, int32_t>>& level_ranges() const { return levels_; }
+  /// The branches in lane groups (sim/kernel_data.h): each level of the branch tree (depth
+  /// from the trunk; a level depends only on the levels before it) cut into groups of up to
+  /// kLanes branches of similar length, which the kernel poses side by side.
+  const std::vector<BeamLaneStep>& lane_steps() const { return lane_steps_; }
+  const std::vector<BeamLaneGroup>& lane_groups() const { return lane_groups_; }
+  /// Group index ranges [first, second), one per level, root level first.
+  const std::vector<std::pair<int32_t, int32_t>>& level_groups() const { return level_groups_; }
+  /// Per branch: the segment it grows from (-1 for the trunk).
+  const std::vector<int32_t>& parent_segments() const { return parent_segment_; }
   /// The transitions for dt (2 per branch), computed once per dt; thread-safe.
   const std::vector<ModeStep>& steps_for(double dt) const;
   size_t bytes() const;
@@ -83,7 +90,11 @@ class BeamModel {
   Vec3 box_lo_{0.0f}, box_hi_{1.0f};
   int lattice_n_ = 4;
   float inv_ur_ = 0.0f;
-  std::vector<std::pair<int32_t, int32_t>> levels_;
+  std::vector<BeamLaneStep> lane_steps_;
+  std::vector<BeamLaneGroup> lane_groups_;
+  std::vector<std::pair<int32_t, int32_t>> level_groups_;
+  std::vector<int32_t> parent_segment_;
+  void build_lane_groups(const Skeleton& sk);
   mutable std::mutex mutex_;
   mutable std::atomic<double> steps_dt_{-1.0};
   mutable std::vector<ModeStep> steps_;
@@ -95,15 +106,8 @@ struct BranchState {
   float v[4];
 };
 
-/// Per-branch loads gathered each step (scratch).
-struct BranchLoad {
-  float f[4];
-  float ca[2];  ///< aerodynamic damping per mode (implicit), 1/s
-  Vec3 total;   ///< force of this branch and its descendants, N
-  float csum;   ///< sum of the linearised drag coefficients of the branch and its descendants, kg/s
-  Vec3 ex, ey, ez;  ///< parent's frame at the attach point (bending directions, axis)
-  Mat3 moment;      ///< sum of F (x - base)^T over the branch and its descendants, N m
-};
+/// Per-branch loads gathered each step (scratch), written by the lane kernel.
+using BranchLoad = BeamBranchLoad;
 
 class BeamSolver final : public TreeSolver {
  public:
@@ -127,8 +131,8 @@ class BeamSolver final : public TreeSolver {
  private:
   /// Poses the tree from the modal state and gathers loads with the current lattice.
   void pose_and_loads();
-  /// pose_and_loads for branches [b0, b1) (one level or less), no gathering.
-  void pose_branches(size_t b0, size_t b1);
+  /// pose_and_loads for lane groups [g0, g1) (one level or less), no gathering.
+  void pose_groups(int32_t g0, int32_t g1);
   void add_external_loads();
   void gather_children();
 

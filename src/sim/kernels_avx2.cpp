@@ -1,0 +1,35 @@
+// The AVX2 instantiations of the sway kernels. CMakeLists.txt compiles this file alone with
+// -mavx2 (x86-64 only); the rest of the library stays baseline x86-64, and these functions run
+// only after simd_avx2_enabled() has checked the CPU. Nothing here but the kernel templates
+// and intrinsics: no glm and no standard-library inline code that the linker could merge with
+// the baseline build's copies (see sim/lanes_scalar.h).
+#include "sim/kernel_data.h"
+
+#if defined(__AVX2__)
+#include "sim/beam_kernel.h"
+#include "sim/lanes_avx2.h"
+
+namespace treesway::sim {
+
+extern const bool kAvx2KernelsBuilt = true;
+
+void beam_pose_groups_avx2(const BeamKernelArgs& a, int32_t g0, int32_t g1) {
+  for (int32_t g = g0; g < g1; ++g) lanes::beam_pose_group<lanes::F8>(a, g, 0);
+}
+
+}  // namespace treesway::sim
+
+#else
+
+#include <cstdlib>
+
+namespace treesway::sim {
+
+extern const bool kAvx2KernelsBuilt = false;
+
+// Not built for AVX2 (another architecture): never called, simd_avx2_enabled() is false.
+void beam_pose_groups_avx2(const BeamKernelArgs&, int32_t, int32_t) { std::abort(); }
+
+}  // namespace treesway::sim
+
+#endif

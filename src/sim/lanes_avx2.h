@@ -1,0 +1,61 @@
+// Internal: 8-wide AVX2 lane types for the sway kernels; the exact counterpart of
+// sim/lanes_scalar.h (read its header comment). Included only by the translation unit that
+// is compiled with -mavx2 (sim/kernels_avx2.cpp), and only run after a CPUID check.
+// No FMA on purpose: a fused multiply-add rounds once where the scalar build rounds twice,
+// which would make the two builds disagree in the last bit.
+#pragma once
+
+#include <immintrin.h>
+
+#include <cstdint>
+
+namespace treesway::sim::lanes {
+namespace {  // NOLINT(cert-dcl59-cpp,google-build-namespaces): internal linkage, see lanes_scalar.h
+
+struct M8 {
+  __m256 m;
+};
+struct I8 {
+  __m256i v;
+  static I8 set(int32_t x) { return {_mm256_set1_epi32(x)}; }
+};
+struct F8 {
+  __m256 v;
+  static constexpr int width = 8;
+  using Mask = M8;
+  using Int = I8;
+  static F8 load(const float* p) { return {_mm256_loadu_ps(p)}; }
+  static F8 set(float x) { return {_mm256_set1_ps(x)}; }
+  static F8 zero() { return {_mm256_setzero_ps()}; }
+  void store(float* p) const { _mm256_storeu_ps(p, v); }
+};
+
+inline F8 operator+(F8 a, F8 b) { return {_mm256_add_ps(a.v, b.v)}; }
+inline F8 operator-(F8 a, F8 b) { return {_mm256_sub_ps(a.v, b.v)}; }
+inline F8 operator*(F8 a, F8 b) { return {_mm256_mul_ps(a.v, b.v)}; }
+inline F8 operator/(F8 a, F8 b) { return {_mm256_div_ps(a.v, b.v)}; }
+inline F8 operator-(F8 a) { return {_mm256_xor_ps(a.v, _mm256_set1_ps(-0.0f))}; }
+inline F8& operator+=(F8& a, F8 b) { return a = a + b; }
+inline F8& operator-=(F8& a, F8 b) { return a = a - b; }
+inline F8& operator*=(F8& a, F8 b) { return a = a * b; }
+inline M8 operator>(F8 a, F8 b) { return {_mm256_cmp_ps(a.v, b.v, _CMP_GT_OQ)}; }
+inline M8 operator<(F8 a, F8 b) { return {_mm256_cmp_ps(a.v, b.v, _CMP_LT_OQ)}; }
+inline F8 select(M8 m, F8 a, F8 b) { return {_mm256_blendv_ps(b.v, a.v, m.m)}; }
+// minps(a, b) = a < b ? a : b and maxps(a, b) = a > b ? a : b, as in the scalar lanes.
+inline F8 vmin(F8 a, F8 b) { return {_mm256_min_ps(a.v, b.v)}; }
+inline F8 vmax(F8 a, F8 b) { return {_mm256_max_ps(a.v, b.v)}; }
+inline F8 vsqrt(F8 a) { return {_mm256_sqrt_ps(a.v)}; }
+inline F8 vabs(F8 a) { return {_mm256_andnot_ps(_mm256_set1_ps(-0.0f), a.v)}; }
+inline F8 vcopysign(F8 a, F8 s) {
+  const __m256 sign = _mm256_set1_ps(-0.0f);
+  return {_mm256_or_ps(_mm256_andnot_ps(sign, a.v), _mm256_and_ps(sign, s.v))};
+}
+inline F8 vround(F8 a) { return {_mm256_round_ps(a.v, _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC)}; }
+inline I8 to_int(F8 a) { return {_mm256_cvttps_epi32(a.v)}; }
+inline F8 to_float(I8 a) { return {_mm256_cvtepi32_ps(a.v)}; }
+inline I8 operator+(I8 a, I8 b) { return {_mm256_add_epi32(a.v, b.v)}; }
+inline I8 operator*(I8 a, I8 b) { return {_mm256_mullo_epi32(a.v, b.v)}; }
+inline F8 gather(const float* base, I8 idx) { return {_mm256_i32gather_ps(base, idx.v, 4)}; }
+
+}  // namespace
+}  // namespace treesway::sim::lanes

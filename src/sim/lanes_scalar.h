@@ -1,0 +1,73 @@
+// Internal: the scalar lane types for the sway kernels (sim/beam_kernel.h, sim/leaf_kernel.h).
+// The kernels are templates over a lane type so that the scalar build and the SIMD build
+// (sim/lanes_avx2.h) execute the same IEEE operations in the same order: their results are
+// bit-identical, so a tree sways the same on a machine with or without AVX2. Every operation
+// here mirrors its AVX2 counterpart exactly, NaN behaviour included (min/max return the second
+// operand when either is NaN, like minps/maxps).
+//
+// Defined in an anonymous namespace on purpose: a kernel instantiated with these types has
+// internal linkage, so the linker can never merge it with the AVX2 instantiation compiled in
+// another translation unit with other instruction-set flags.
+#pragma once
+
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+
+namespace treesway::sim::lanes {
+namespace {  // NOLINT(cert-dcl59-cpp,google-build-namespaces): see above
+
+struct M1 {
+  bool m;
+};
+struct I1 {
+  int32_t v;
+  static I1 set(int32_t x) { return {x}; }
+};
+struct F1 {
+  float v;
+  static constexpr int width = 1;
+  using Mask = M1;
+  using Int = I1;
+  static F1 load(const float* p) { return {*p}; }
+  static F1 set(float x) { return {x}; }
+  static F1 zero() { return {0.0f}; }
+  void store(float* p) const { *p = v; }
+};
+
+inline F1 operator+(F1 a, F1 b) { return {a.v + b.v}; }
+inline F1 operator-(F1 a, F1 b) { return {a.v - b.v}; }
+inline F1 operator*(F1 a, F1 b) { return {a.v * b.v}; }
+inline F1 operator/(F1 a, F1 b) { return {a.v / b.v}; }
+inline F1 operator-(F1 a) { return {-a.v}; }
+inline F1& operator+=(F1& a, F1 b) { return a = a + b; }
+inline F1& operator-=(F1& a, F1 b) { return a = a - b; }
+inline F1& operator*=(F1& a, F1 b) { return a = a * b; }
+inline M1 operator>(F1 a, F1 b) { return {a.v > b.v}; }
+inline M1 operator<(F1 a, F1 b) { return {a.v < b.v}; }
+inline F1 select(M1 m, F1 a, F1 b) { return m.m ? a : b; }
+inline F1 vmin(F1 a, F1 b) { return {a.v < b.v ? a.v : b.v}; }
+inline F1 vmax(F1 a, F1 b) { return {a.v > b.v ? a.v : b.v}; }
+inline F1 vsqrt(F1 a) { return {std::sqrt(a.v)}; }
+inline F1 vabs(F1 a) {
+  uint32_t u;
+  std::memcpy(&u, &a.v, 4);
+  u &= 0x7fffffffu;
+  float r;
+  std::memcpy(&r, &u, 4);
+  return {r};
+}
+/// |a| with the sign of s (bitwise, as copysign).
+inline F1 vcopysign(F1 a, F1 s) { return {std::copysign(a.v, s.v)}; }
+/// Round to the nearest integer, ties to even (the default rounding mode).
+inline F1 vround(F1 a) { return {std::nearbyint(a.v)}; }
+/// Truncation toward zero (the argument is in int range).
+inline I1 to_int(F1 a) { return {static_cast<int32_t>(a.v)}; }
+inline F1 to_float(I1 a) { return {static_cast<float>(a.v)}; }
+inline I1 operator+(I1 a, I1 b) { return {a.v + b.v}; }
+inline I1 operator*(I1 a, I1 b) { return {a.v * b.v}; }
+/// base[idx] in each lane.
+inline F1 gather(const float* base, I1 idx) { return {base[idx.v]}; }
+
+}  // namespace
+}  // namespace treesway::sim::lanes

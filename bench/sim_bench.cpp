@@ -150,7 +150,7 @@ void BM_Leaves(benchmark::State& state) {
     t += 1.0 / 30.0;
   }
   state.counters["leaf_steps_per_s"] = benchmark::Counter(double(leaves.count()), benchmark::Counter::kIsIterationInvariantRate);
-  state.counters["bytes_per_leaf_step"] = double(sizeof(sim::LeafStatic) + 2 * sizeof(sim::LeafState) + sizeof(Quat));
+  state.counters["bytes_per_leaf_step"] = double(sizeof(sim::LeafLaneBlock) / sim::kLanes + 2 * sizeof(sim::LeafState) + sizeof(Quat));
 }
 BENCHMARK(BM_Leaves)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 

@@ -2,9 +2,11 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
 
 #include "sim/beam_solver.h"
 #include "treesway/core/error.h"
+#include "sim/kernel_data.h"
 #include "sim/leaves.h"
 #include "sim_trees.h"
 
@@ -94,7 +96,7 @@ TEST(Leaves, DoNotMoveInStep) {
   for (int k = 0; k < 900; ++k) {
     r.step(1.0 / 60.0, gusty(6.0));
     if (k >= 300)
-      for (size_t l = 0; l < nl; ++l) flap[l].push_back(r.leaves->state()[l].flap);
+      for (size_t l = 0; l < nl; ++l) flap[l].push_back(r.leaves->state(l).flap);
   }
   // correlation of the flap angle of leaf pairs on the same segment: not all 1
   auto corr = [](const std::vector<double>& a, const std::vector<double>& b) {
@@ -128,7 +130,8 @@ TEST(Leaves, CalmAirNoFlutterAndStormStable) {
   for (int k = 0; k < 2000; ++k) {
     s.step(1.0 / 15.0, gusty(60.0));
     if (k % 100 == 0)
-      for (const auto& st : s.leaves->state()) {
+      for (size_t l = 0; l < s.leaves->count(); ++l) {
+        const LeafState st = s.leaves->state(l);
         ASSERT_TRUE(std::isfinite(st.flap) && std::isfinite(st.twist));
         ASSERT_LE(std::abs(st.flap), amax + 1e-6f);
         ASSERT_LE(std::abs(st.twist), amax + 1e-6f);
@@ -147,6 +150,52 @@ TEST(Leaves, RejectsBadParameters) {
   p = SimParams{};
   p.leaf_areal_density = std::nan("");
   EXPECT_THROW(LeafModel(tree, p), InputError);
+}
+
+// The AVX2 leaf kernel and the portable one give the same bits, and so does any split of the
+// leaves into ranges (threads cut them anywhere, not on blocks of eight).
+TEST(Leaves, Avx2PortableAndAnySplitAgreeBitForBit) {
+  const bool had = set_simd_avx2_enabled(true);
+  const bool have_avx2 = simd_avx2_enabled();
+  auto run = [](bool avx2, std::vector<size_t> cuts) {
+    set_simd_avx2_enabled(avx2);
+    Rig r;
+    r.make();
+    const size_t nl = r.leaves->count();
+    cuts.insert(cuts.begin(), 0);
+    cuts.push_back(nl);
+    for (int k = 0; k < 120; ++k) {
+      r.solver->step(r.t, 1.0 / 30.0, gusty(25.0));
+      for (size_t c = 0; c + 1 < cuts.size(); ++c)
+        r.leaves->step(r.t + 1.0 / 30.0, 1.0 / 30.0, r.solver->lattice(), r.solver->mutable_pose(), cuts[c], cuts[c + 1]);
+      r.t += 1.0 / 30.0;
+    }
+    std::vector<float> out;
+    for (size_t l = 0; l < nl; ++l) {
+      const LeafState s = r.leaves->state(l);
+      const Quat q = r.solver->pose().leaf_rotation[l];
+      for (float v : {s.flap, s.twist, s.flap_rate, s.twist_rate, q.x, q.y, q.z, q.w}) out.push_back(v);
+    }
+    return out;
+  };
+  const auto ref = run(false, {});
+  ASSERT_EQ(ref.size() % 8, 0u);
+  ASSERT_GT(ref.size() / 8, 40u);
+  ASSERT_NE(ref.size() / 8 % kLanes, 0u) << "the test wants a partial last block";
+  float moved = 0.0f;
+  for (size_t i = 0; i < ref.size(); i += 8) moved = std::max(moved, std::abs(ref[i]));
+  EXPECT_GT(moved, 0.05f);
+  const std::vector<std::vector<size_t>> splits = {{}, {13}, {3, 8, 29, 30}};
+  for (bool avx2 : {false, true}) {
+    if (avx2 && !have_avx2) continue;
+    for (const auto& cuts : splits) {
+      const auto got = run(avx2, cuts);
+      ASSERT_EQ(got.size(), ref.size());
+      EXPECT_EQ(0, std::memcmp(got.data(), ref.data(), ref.size() * sizeof(float))) << "avx2 " << avx2 << " cuts " << cuts.size();
+    }
+  }
+  set_simd_avx2_enabled(had);
+  if (!have_avx2) GTEST_SKIP() << "no AVX2 here: only the portable kernel and the splits were compared";
 }
 
 }  // namespace

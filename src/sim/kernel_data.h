@@ -64,6 +64,44 @@ struct BeamKernelArgs {
   BeamBranchLoad* loads = nullptr;
 };
 
+/// Eight consecutive leaves, structure-of-arrays (sim/leaf_kernel.h). The last block of a tree
+/// is padded with copies of its first leaf (seg valid, so every lane reads real data); their
+/// results are never stored.
+struct alignas(32) LeafLaneBlock {
+  float pos[3][kLanes];      ///< stalk in the segment frame, m
+  float normal[3][kLanes];   ///< rest face normal in the segment frame
+  float width[3][kLanes];    ///< rest width axis (leaf local x) in the segment frame
+  float flap_gain[kLanes];   ///< angular acceleration per aerodynamic pressure term, (rad/s^2) / (m/s)^2
+  float twist_gain[kLanes];
+  float omega_flap[kLanes], omega_twist[kLanes];  ///< rad/s
+  float flutter_omega[kLanes], flutter_phase[kLanes];
+  int32_t seg[kLanes];       ///< the segment it grows on
+};
+static_assert(sizeof(LeafLaneBlock) == 16 * 4 * kLanes, "no hidden padding");
+
+/// Leaf state in blocks of eight: flap and twist angles (rad) and rates (rad/s).
+struct alignas(32) LeafStateBlock {
+  float flap[kLanes], twist[kLanes], flap_rate[kLanes], twist_rate[kLanes];
+};
+
+struct LeafKernelArgs {
+  const LeafLaneBlock* blocks = nullptr;
+  LeafStateBlock* state = nullptr;
+  const float* rot = nullptr;   ///< segment pose: 4 floats per segment (x, y, z, w)
+  const float* base = nullptr;  ///< 3 floats per segment
+  LatticeView lattice;
+  float* leaf_rot = nullptr;    ///< out: 4 floats per leaf (x, y, z, w)
+  float dt = 0.0f;
+  float time = 0.0f;            ///< folded time for the flutter phase, s
+  float zeta2 = 0.0f;           ///< 2 x damping ratio
+  float cd = 0.0f, cl = 0.0f, max_angle = 0.0f, flutter = 0.0f;
+};
+
+/// Advances the leaves of blocks [k0, k1), all eight lanes; the portable one also does single
+/// lanes (lane0 .. lane1 of block k) for ranges that do not start or end on a block.
+void leaf_step_blocks_avx2(const LeafKernelArgs& a, int64_t k0, int64_t k1);
+void leaf_step_lanes_scalar(const LeafKernelArgs& a, int64_t block, int lane0, int lane1);
+
 /// Poses lane groups [g0, g1) (one level or less) and gathers their own loads.
 void beam_pose_groups_scalar(const BeamKernelArgs& a, int32_t g0, int32_t g1);
 void beam_pose_groups_avx2(const BeamKernelArgs& a, int32_t g0, int32_t g1);

@@ -8,6 +8,7 @@
 #if defined(__AVX2__)
 #include "sim/beam_kernel.h"
 #include "sim/lanes_avx2.h"
+#include "sim/leaf_kernel.h"
 
 namespace treesway::sim {
 
@@ -15,6 +16,10 @@ extern const bool kAvx2KernelsBuilt = true;
 
 void beam_pose_groups_avx2(const BeamKernelArgs& a, int32_t g0, int32_t g1) {
   for (int32_t g = g0; g < g1; ++g) lanes::beam_pose_group<lanes::F8>(a, g, 0);
+}
+
+void leaf_step_blocks_avx2(const LeafKernelArgs& a, int64_t k0, int64_t k1) {
+  for (int64_t k = k0; k < k1; ++k) lanes::leaf_step_lanes<lanes::F8>(a, k, 0, kLanes);
 }
 
 }  // namespace treesway::sim
@@ -29,6 +34,7 @@ extern const bool kAvx2KernelsBuilt = false;
 
 // Not built for AVX2 (another architecture): never called, simd_avx2_enabled() is false.
 void beam_pose_groups_avx2(const BeamKernelArgs&, int32_t, int32_t) { std::abort(); }
+void leaf_step_blocks_avx2(const LeafKernelArgs&, int64_t, int64_t) { std::abort(); }
 
 }  // namespace treesway::sim
 

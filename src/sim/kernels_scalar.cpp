@@ -8,6 +8,7 @@
 #include "sim/beam_kernel.h"
 #include "sim/kernel_data.h"
 #include "sim/lanes_scalar.h"
+#include "sim/leaf_kernel.h"
 
 namespace treesway::sim {
 
@@ -16,6 +17,10 @@ extern const bool kAvx2KernelsBuilt;
 void beam_pose_groups_scalar(const BeamKernelArgs& a, int32_t g0, int32_t g1) {
   for (int32_t g = g0; g < g1; ++g)
     for (int l = 0; l < kLanes; ++l) lanes::beam_pose_group<lanes::F1>(a, g, l);
+}
+
+void leaf_step_lanes_scalar(const LeafKernelArgs& a, int64_t block, int lane0, int lane1) {
+  for (int l = lane0; l < lane1; ++l) lanes::leaf_step_lanes<lanes::F1>(a, block, l, l + 1);
 }
 
 namespace {

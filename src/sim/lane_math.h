@@ -66,7 +66,6 @@ inline void axes(const Q4<V>& q, V3<V>& ex, V3<V>& ey, V3<V>& ez) {
 /// WindLattice::sample.
 template <class V>
 inline V3<V> sample(const LatticeView& L, const V3<V>& p) {
-  using I = typename V::Int;
   const V top = V::set(static_cast<float>(L.n - 1) - 1e-4f), zero = V::zero();
   V gx = (p.x - V::set(L.lo[0])) * V::set(L.scale[0]);
   V gy = (p.y - V::set(L.lo[1])) * V::set(L.scale[1]);
@@ -74,10 +73,12 @@ inline V3<V> sample(const LatticeView& L, const V3<V>& p) {
   gx = select(gx > zero, vmin(gx, top), zero);
   gy = select(gy > zero, vmin(gy, top), zero);
   gz = select(gz > zero, vmin(gz, top), zero);
-  const I ix = to_int(gx), iy = to_int(gy), iz = to_int(gz);
-  const V fx = gx - to_float(ix), fy = gy - to_float(iy), fz = gz - to_float(iz);
-  const I n = I::set(L.n);
-  const I idx = ((iz * n + iy) * n + ix) * I::set(3);
+  const V cx = to_float(to_int(gx)), cy = to_float(to_int(gy)), cz = to_float(to_int(gz));  // cell corner
+  const V fx = gx - cx, fy = gy - cy, fz = gz - cz;
+  // The flat index (of the corner's x component) in float arithmetic, exact for n <= 16:
+  // float multiplies have a third of the latency of 32-bit integer ones.
+  const V n = V::set(static_cast<float>(L.n));
+  const auto idx = to_int(((cz * n + cy) * n + cx) * V::set(3.0f));
   const int sy = 3 * L.n, sz = 3 * L.n * L.n;
   V3<V> out;
   V* const comp[3] = {&out.x, &out.y, &out.z};

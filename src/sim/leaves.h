@@ -8,6 +8,7 @@
 #include <memory>
 #include <vector>
 
+#include "sim/kernel_data.h"
 #include "sim/wind_lattice.h"
 #include "treesway/sim/pose.h"
 #include "treesway/sim/sim_params.h"
@@ -15,23 +16,13 @@
 
 namespace treesway::sim {
 
-/// Per leaf, read every step (48 bytes).
-struct LeafStatic {
-  Vec3 pos;          ///< stalk in the segment frame, m
-  int32_t segment;
-  Vec3 normal;       ///< rest face normal in the segment frame
-  float flap_gain;   ///< angular acceleration per unit aerodynamic pressure term, (rad/s^2) / (m/s)^2
-  Vec3 width_dir;    ///< rest width axis (leaf local x) in the segment frame
-  float twist_gain;
-  float omega_flap, omega_twist;  ///< rad/s
-  float flutter_omega, flutter_phase;
-};
-
 class LeafModel {
  public:
   LeafModel(const Tree& tree, const SimParams& sim);
-  const std::vector<LeafStatic>& leaves() const { return leaves_; }
-  size_t count() const { return leaves_.size(); }
+  /// Per leaf, read every step, in blocks of kLanes (sim/kernel_data.h): 64 bytes a leaf.
+  const std::vector<LeafLaneBlock>& blocks() const { return blocks_; }
+  size_t count() const { return count_; }
+  size_t bytes() const { return blocks_.size() * sizeof(LeafLaneBlock); }
   double zeta() const { return zeta_; }
   float max_angle() const { return max_angle_; }
   float cd() const { return cd_; }
@@ -39,12 +30,13 @@ class LeafModel {
   float flutter() const { return flutter_; }
 
  private:
-  std::vector<LeafStatic> leaves_;
+  std::vector<LeafLaneBlock> blocks_;
+  size_t count_ = 0;
   double zeta_;
   float max_angle_, cd_, cl_, flutter_;
 };
 
-/// Hot state per leaf: flap and twist angles and rates (16 bytes).
+/// One leaf's flap and twist angles (rad) and rates (rad/s).
 struct LeafState {
   float flap, twist, flap_rate, twist_rate;
 };
@@ -56,14 +48,20 @@ class LeafSolver {
   /// `pose` and the wind in `lattice`; writes pose.leaf_rotation. Thread-safe for disjoint ranges.
   void step(double t_end, double dt, const WindLattice& lattice, Pose& pose, size_t begin, size_t end);
   void step(double t_end, double dt, const WindLattice& lattice, Pose& pose) {
-    step(t_end, dt, lattice, pose, 0, state_.size());
+    step(t_end, dt, lattice, pose, 0, count());
   }
-  const std::vector<LeafState>& state() const { return state_; }
-  size_t count() const { return state_.size(); }
+  LeafState state(size_t i) const {
+    const LeafStateBlock& b = state_[i / kLanes];
+    const size_t l = i % kLanes;
+    return {b.flap[l], b.twist[l], b.flap_rate[l], b.twist_rate[l]};
+  }
+  size_t count() const { return model_->count(); }
+  /// Bytes of per-instance state (16 a leaf, padded to a block).
+  size_t bytes() const { return state_.size() * sizeof(LeafStateBlock); }
 
  private:
   std::shared_ptr<const LeafModel> model_;
-  std::vector<LeafState> state_;
+  std::vector<LeafStateBlock> state_;
 };
 
 }  // namespace treesway::sim

@@ -328,10 +328,10 @@ size_t Scene::memory_bytes() const {
   for (const auto& tp : impl_->templates) {
     if (tp.beam) b += tp.beam->bytes();
     if (tp.paper) b += tp.paper->segments().size() * sizeof(sim::PaperSegment);
-    if (tp.leaves) b += tp.leaves->count() * sizeof(sim::LeafStatic);
+    if (tp.leaves) b += tp.leaves->bytes();
   }
   for (const auto& in : impl_->instances) {
-    b += in.solver->bytes() + in.leaves->count() * (sizeof(sim::LeafState) + sizeof(Quat));
+    b += in.solver->bytes() + in.leaves->bytes() + in.leaves->count() * sizeof(Quat);
   }
   return b;
 }

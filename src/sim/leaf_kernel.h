@@ -1,0 +1,103 @@
+// Internal: the leaf flutter step (docs/physics.md "Leaves"; the model is described at the top
+// of sim/leaves.cpp) for eight consecutive leaves in SIMD lanes, or one lane at a time. Both
+// instantiations run the same operations in the same order (sim/lanes_scalar.h).
+#pragma once
+
+#include <cstddef>
+
+#include "sim/kernel_data.h"
+#include "sim/lane_math.h"
+
+namespace treesway::sim::lanes {
+
+/// sin on [-pi, pi] after range reduction: odd polynomial (Taylor to x^11), |error| < 3e-7.
+template <class V>
+inline V fast_sin(V x) {
+  x = x - V::set(6.28318531f) * vround(x * V::set(0.159154943f));
+  const V x2 = x * x;
+  return x * (V::set(1.0f) +
+              x2 * (V::set(-1.0f / 6) +
+                    x2 * (V::set(1.0f / 120) +
+                          x2 * (V::set(-1.0f / 5040) + x2 * (V::set(1.0f / 362880) - x2 * V::set(1.0f / 39916800.0f))))));
+}
+/// cos and sin of h for |h| <= pi/4 (half of the leaf's clamp), Taylor, |error| < 4e-7.
+template <class V>
+inline void small_cos_sin(V h, V& c, V& s) {
+  const V h2 = h * h;
+  c = V::set(1.0f) + h2 * (V::set(-0.5f) + h2 * (V::set(1.0f / 24) + h2 * (V::set(-1.0f / 720) + h2 * V::set(1.0f / 40320.0f))));
+  s = h * (V::set(1.0f) + h2 * (V::set(-1.0f / 6) + h2 * (V::set(1.0f / 120) + h2 * V::set(-1.0f / 5040))));
+}
+
+/// Lanes [lane0, lane0 + V::width) of block k; stores lanes [lane0, lane_end) only.
+template <class V>
+void leaf_step_lanes(const LeafKernelArgs& a, std::ptrdiff_t k, int lane0, int lane_end) {
+  constexpr int W = V::width;
+  const LeafLaneBlock& B = a.blocks[k];
+  LeafStateBlock& S = a.state[k];
+  // The posed frame of each lane's segment.
+  alignas(32) float sr[4][W], sb[3][W];
+  for (int l = 0; l < W; ++l) {
+    const std::ptrdiff_t s = B.seg[lane0 + l];
+    for (int c = 0; c < 4; ++c) sr[c][l] = a.rot[4 * s + c];
+    for (int c = 0; c < 3; ++c) sb[c][l] = a.base[3 * s + c];
+  }
+  const Q4<V> q{V::load(sr[0]), V::load(sr[1]), V::load(sr[2]), V::load(sr[3])};
+  V3<V> ex, ey, ez;
+  axes(q, ex, ey, ez);  // the columns of the segment's rotation matrix
+  auto to_world = [&](const float (&v)[3][kLanes]) {
+    const V x = V::load(v[0] + lane0), y = V::load(v[1] + lane0), z = V::load(v[2] + lane0);
+    return ex * x + ey * y + ez * z;
+  };
+  const V3<V> p = V3<V>{V::load(sb[0]), V::load(sb[1]), V::load(sb[2])} + to_world(B.pos);
+  const V3<V> u = sample(a.lattice, p);
+  const V3<V> n = to_world(B.normal), wdir = to_world(B.width);
+  const V zero = V::zero(), one = V::set(1.0f);
+  const V u2 = dot(u, u);
+  // (C_D |sin a| sin a + C_L sin 2a cos a) |u|^2 on the face normal, and the cross-flow share
+  // that twists the blade; nothing in still air (u2 tiny: no division by |u|).
+  const auto moving = u2 > V::set(1e-8f);
+  const V um = select(moving, vsqrt(u2), one), un = dot(u, n);
+  const V ut2 = vmax(zero, u2 - un * un);
+  V fn = select(moving, V::set(a.cd) * vabs(un) * un + V::set(2.0f * a.cl) * un * ut2 / um, zero);
+  const V cross = select(moving, vmax(vmin(dot(u, wdir) / um, one), -one), zero);
+  // Unresolved small eddies shed near the leaf's own frequency (docs/physics.md).
+  const V phase = V::load(B.flutter_omega + lane0) * V::set(a.time) + V::load(B.flutter_phase + lane0);
+  fn = fn * (one + V::set(a.flutter) * fast_sin(phase));
+  const V gf = V::load(B.flap_gain + lane0), gt = V::load(B.twist_gain + lane0);
+  const V wf = V::load(B.omega_flap + lane0), wt = V::load(B.omega_twist + lane0);
+  const V f_flap = gf * fn, f_twist = -(gt * fn * cross);
+  const V aero = V::set(a.cd + a.cl) * u2;
+  const V kf = wf * wf + gf * aero, kt = wt * wt + gt * aero;
+  const V zeta2 = V::set(a.zeta2), dt = V::set(a.dt), dt2 = dt * dt;
+  const V cf = zeta2 * vsqrt(kf), ct = zeta2 * vsqrt(kt);
+  V flap = V::load(S.flap + lane0), twist = V::load(S.twist + lane0);
+  V flap_rate = V::load(S.flap_rate + lane0), twist_rate = V::load(S.twist_rate + lane0);
+  // Backward Euler on stiffness and damping: unconditionally stable.
+  flap_rate = (flap_rate + dt * (f_flap - kf * flap)) / (one + dt * cf + dt2 * kf);
+  twist_rate = (twist_rate + dt * (f_twist - kt * twist)) / (one + dt * ct + dt2 * kt);
+  flap = flap + dt * flap_rate;
+  twist = twist + dt * twist_rate;
+  const V amax = V::set(a.max_angle);
+  const auto flap_over = vabs(flap) > amax, twist_over = vabs(twist) > amax;
+  flap = select(flap_over, vcopysign(amax, flap), flap);
+  flap_rate = select(flap_over, zero, flap_rate);
+  twist = select(twist_over, vcopysign(amax, twist), twist);
+  twist_rate = select(twist_over, zero, twist_rate);
+  // Flap about local x, then twist about the (flapped) blade axis local y:
+  // (cf, sf, 0, 0) * (ct, 0, st, 0) in (w, x, y, z).
+  V c_f, s_f, c_t, s_t;
+  const V half = V::set(0.5f);
+  small_cos_sin(half * flap, c_f, s_f);
+  small_cos_sin(half * twist, c_t, s_t);
+  alignas(32) float out[8][W];
+  flap.store(out[0]), twist.store(out[1]), flap_rate.store(out[2]), twist_rate.store(out[3]);
+  (s_f * c_t).store(out[4]), (c_f * s_t).store(out[5]), (s_f * s_t).store(out[6]), (c_f * c_t).store(out[7]);
+  for (int l = 0; l < W && lane0 + l < lane_end; ++l) {
+    const int j = lane0 + l;
+    S.flap[j] = out[0][l], S.twist[j] = out[1][l], S.flap_rate[j] = out[2][l], S.twist_rate[j] = out[3][l];
+    float* r = a.leaf_rot + 4 * (k * kLanes + j);
+    r[0] = out[4][l], r[1] = out[5][l], r[2] = out[6][l], r[3] = out[7][l];
+  }
+}
+
+}  // namespace treesway::sim::lanes

@@ -5,6 +5,7 @@
 #include <benchmark/benchmark.h>
 
 #include <memory>
+#include <string>
 #include <vector>
 
 #include "sim/beam_solver.h"
@@ -44,9 +45,13 @@ SceneDesc forest200(SolverKind solver) {
   return d;
 }
 
+// Arg 0: threads; arg 1: leaf dynamics on (1, the whole scene) or off (0: the sway solver and
+// the wind alone; the leaves ride on their segments).
 void scene_bench(benchmark::State& state, SolverKind solver) {
   const int threads = int(state.range(0));
-  Scene s(forest200(solver));
+  SceneDesc desc = forest200(solver);
+  desc.sim.leaf_dynamics = state.range(1) != 0;
+  Scene s(desc);
   size_t segs = 0, leaves = 0;
   for (size_t i = 0; i < s.tree_count(); ++i) segs += s.tree(i).skeleton.size(), leaves += s.tree(i).leaves.count();
   const double dt = solver == SolverKind::Paper ? 0.02 : 1.0 / 30.0;
@@ -54,15 +59,17 @@ void scene_bench(benchmark::State& state, SolverKind solver) {
   for (auto _ : state) s.step(dt, threads);
   state.counters["segments"] = double(segs);
   state.counters["segment_steps_per_s"] = benchmark::Counter(double(segs), benchmark::Counter::kIsIterationInvariantRate);
-  state.counters["leaf_steps_per_s"] = benchmark::Counter(double(leaves), benchmark::Counter::kIsIterationInvariantRate);
+  if (desc.sim.leaf_dynamics)
+    state.counters["leaf_steps_per_s"] = benchmark::Counter(double(leaves), benchmark::Counter::kIsIterationInvariantRate);
+  state.SetLabel(std::string(sim::simd_level_name(sim::simd_level())) + (desc.sim.leaf_dynamics ? " +leaves" : " no leaves"));
   state.counters["bytes_per_segment_step"] = solver == SolverKind::Paper ? kPaperBytesPerSegmentStep : kBeamBytesPerSegmentStep;
   state.counters["memory_bytes_per_segment"] = double(s.memory_bytes()) / double(segs);
 }
 
 void BM_Forest200_Beam(benchmark::State& state) { scene_bench(state, SolverKind::Beam); }
 void BM_Forest200_Paper(benchmark::State& state) { scene_bench(state, SolverKind::Paper); }
-BENCHMARK(BM_Forest200_Beam)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK(BM_Forest200_Paper)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_Forest200_Beam)->ArgsProduct({{1, 2}, {0, 1}})->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_Forest200_Paper)->ArgsProduct({{1, 2}, {0, 1}})->Unit(benchmark::kMillisecond)->UseRealTime();
 
 // One big tree: 1 + 70 + 70 * 70 branches of 10 segments = 49 710 segments, 3 leaves per
 // terminal-branch segment. The wind is sampled from a WindField on the lattice every step.
@@ -112,12 +119,17 @@ void BM_OneTree50k_Paper(benchmark::State& s) { BM_OneTree50k(s, SolverKind::Pap
 BENCHMARK(BM_OneTree50k_Beam)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_OneTree50k_Paper)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 
-// The beam solver alone (no leaves) on the big tree: the pose-and-load kernel in AVX2 lanes
-// (arg 1 = 1) or the portable lanes (0), same results bit for bit; wind sampled every step.
+// The beam solver alone (no leaves) on the big tree: the pose-and-load kernel in AVX-512
+// (arg 2), AVX2 (1) or portable (0) lanes, same results bit for bit; wind sampled every step.
 void BM_BeamSolver50k(benchmark::State& state) {
   static BigTree big;
   const int threads = int(state.range(0));
-  const bool was = sim::set_simd_avx2_enabled(state.range(1) != 0);
+  const auto level = sim::SimdLevel(state.range(1));
+  if (level > sim::simd_level_supported()) {
+    state.SkipWithError("this CPU has no such SIMD level");
+    return;
+  }
+  const sim::SimdLevel was = sim::set_simd_level(level);
   sim::BeamSolver solver(std::make_shared<sim::BeamModel>(big.tree, WoodParams{}, big.sim), big.tree);
   solver.set_threads(threads);
   const sim::WindSampler w = [&](double t, sim::WindLattice& l) {
@@ -128,12 +140,12 @@ void BM_BeamSolver50k(benchmark::State& state) {
     solver.step(t, 1.0 / 30.0, w);
     t += 1.0 / 30.0;
   }
-  sim::set_simd_avx2_enabled(was);
+  sim::set_simd_level(was);
   const double segs = double(big.tree.skeleton.size());
   state.counters["segment_steps_per_s"] = benchmark::Counter(segs, benchmark::Counter::kIsIterationInvariantRate);
-  state.counters["avx2"] = double(sim::simd_avx2_enabled() && state.range(1) != 0);
+  state.SetLabel(sim::simd_level_name(level));
 }
-BENCHMARK(BM_BeamSolver50k)->ArgsProduct({{1, 2}, {0, 1}})->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_BeamSolver50k)->ArgsProduct({{1, 2}, {0, 1, 2}})->Unit(benchmark::kMillisecond)->UseRealTime();
 
 // Leaves alone: leaf-steps per second on the big tree's 147k leaves (segment pose fixed).
 void BM_Leaves(benchmark::State& state) {

@@ -289,18 +289,17 @@ TEST(BeamLanes, GroupsCoverEveryBranchAndSegmentOnce) {
   EXPECT_GT(model.level_groups().size(), 2u);
 }
 
-// The AVX2 kernel and the portable one run the same operations in the same order: a real
+// The AVX-512, AVX2 and portable kernels run the same operations in the same order: a real
 // preset tree in gusty 45 m/s wind (bends reach the max_bend limit) with an external load
-// gives the same poses, modal states and loads bit for bit.
-TEST(BeamLanes, Avx2AndPortableKernelsAgreeBitForBit) {
-  const bool had_avx2 = set_simd_avx2_enabled(true);
-  if (!simd_avx2_enabled()) GTEST_SKIP() << "this CPU or build has no AVX2 kernels";
+// gives the same poses, modal states and loads bit for bit, at 1 and 2 threads.
+TEST(BeamLanes, SimdAndPortableKernelsAgreeBitForBit) {
+  const SimdLevel had = simd_level();
   const Tree tree = generate_tree(load_preset("willow"), 2);
   SimParams sim;
   sim.max_bend_deg = 6.0;  // small, so the limit is hit often
   auto model = std::make_shared<BeamModel>(tree, WoodParams{}, sim);
-  auto run = [&](bool avx2, int threads) {
-    set_simd_avx2_enabled(avx2);
+  auto run = [&](SimdLevel level, int threads) {
+    set_simd_level(level);
     auto solver = std::make_unique<BeamSolver>(model, tree);
     solver->set_threads(threads);
     solver->set_external_loads({{int32_t(tree.skeleton.size() / 2), 0.5f, Vec3(40.0f, -20.0f, 5.0f)}});
@@ -308,14 +307,23 @@ TEST(BeamLanes, Avx2AndPortableKernelsAgreeBitForBit) {
     for (int k = 0; k < 150; ++k) solver->step(k / 30.0, 1.0 / 30.0, wind);
     return solver;
   };
-  const auto a = run(true, 1), b = run(false, 1), c = run(true, 2);
-  set_simd_avx2_enabled(had_avx2);
+  const auto a = run(SimdLevel::Portable, 1);
   const size_t n = tree.skeleton.size();
-  for (const BeamSolver* other : {b.get(), c.get()}) {
-    EXPECT_EQ(0, std::memcmp(a->pose().rotation.data(), other->pose().rotation.data(), n * sizeof(Quat)));
-    EXPECT_EQ(0, std::memcmp(a->pose().base.data(), other->pose().base.data(), n * sizeof(Vec3)));
-    EXPECT_EQ(0, std::memcmp(a->state().data(), other->state().data(), a->state().size() * sizeof(BranchState)));
+  int compared = 0;
+  for (SimdLevel level : {SimdLevel::Portable, SimdLevel::Avx2, SimdLevel::Avx512}) {
+    if (level > simd_level_supported()) continue;
+    for (int threads : {1, 2}) {
+      const auto other = run(level, threads);
+      SCOPED_TRACE(std::string(simd_level_name(level)) + " threads " + std::to_string(threads));
+      EXPECT_EQ(0, std::memcmp(a->pose().rotation.data(), other->pose().rotation.data(), n * sizeof(Quat)));
+      EXPECT_EQ(0, std::memcmp(a->pose().base.data(), other->pose().base.data(), n * sizeof(Vec3)));
+      EXPECT_EQ(0, std::memcmp(a->state().data(), other->state().data(), a->state().size() * sizeof(BranchState)));
+      ++compared;
+    }
   }
+  set_simd_level(had);
+  std::printf("[beam] kernels compared bit for bit: %d runs, best level here %s\n", compared,
+              simd_level_name(simd_level_supported()));
   // And the wind really moved it, up to the bend limit somewhere.
   float moved = 0.0f;
   for (size_t i = 0; i < n; ++i) moved = std::max(moved, glm::length(a->pose().base[i] - tree.skeleton.base[i]));

@@ -152,13 +152,12 @@ TEST(Leaves, RejectsBadParameters) {
   EXPECT_THROW(LeafModel(tree, p), InputError);
 }
 
-// The AVX2 leaf kernel and the portable one give the same bits, and so does any split of the
-// leaves into ranges (threads cut them anywhere, not on blocks of eight).
-TEST(Leaves, Avx2PortableAndAnySplitAgreeBitForBit) {
-  const bool had = set_simd_avx2_enabled(true);
-  const bool have_avx2 = simd_avx2_enabled();
-  auto run = [](bool avx2, std::vector<size_t> cuts) {
-    set_simd_avx2_enabled(avx2);
+// The AVX-512, AVX2 and portable leaf kernels give the same bits, and so does any split of
+// the leaves into ranges (threads cut them anywhere, not on blocks of kLanes).
+TEST(Leaves, SimdPortableAndAnySplitAgreeBitForBit) {
+  const SimdLevel had = simd_level();
+  auto run = [](SimdLevel level, std::vector<size_t> cuts) {
+    set_simd_level(level);
     Rig r;
     r.make();
     const size_t nl = r.leaves->count();
@@ -178,24 +177,24 @@ TEST(Leaves, Avx2PortableAndAnySplitAgreeBitForBit) {
     }
     return out;
   };
-  const auto ref = run(false, {});
+  const auto ref = run(SimdLevel::Portable, {});
   ASSERT_EQ(ref.size() % 8, 0u);
-  ASSERT_GT(ref.size() / 8, 40u);
+  ASSERT_GT(ref.size() / 8, 3u * kLanes);
   ASSERT_NE(ref.size() / 8 % kLanes, 0u) << "the test wants a partial last block";
   float moved = 0.0f;
   for (size_t i = 0; i < ref.size(); i += 8) moved = std::max(moved, std::abs(ref[i]));
   EXPECT_GT(moved, 0.05f);
-  const std::vector<std::vector<size_t>> splits = {{}, {13}, {3, 8, 29, 30}};
-  for (bool avx2 : {false, true}) {
-    if (avx2 && !have_avx2) continue;
+  const std::vector<std::vector<size_t>> splits = {{}, {13}, {3, 16, 29, 30, 64}};
+  for (SimdLevel level : {SimdLevel::Portable, SimdLevel::Avx2, SimdLevel::Avx512}) {
+    if (level > simd_level_supported()) continue;
     for (const auto& cuts : splits) {
-      const auto got = run(avx2, cuts);
+      const auto got = run(level, cuts);
       ASSERT_EQ(got.size(), ref.size());
-      EXPECT_EQ(0, std::memcmp(got.data(), ref.data(), ref.size() * sizeof(float))) << "avx2 " << avx2 << " cuts " << cuts.size();
+      EXPECT_EQ(0, std::memcmp(got.data(), ref.data(), ref.size() * sizeof(float)))
+          << simd_level_name(level) << ", " << cuts.size() << " cuts";
     }
   }
-  set_simd_avx2_enabled(had);
-  if (!have_avx2) GTEST_SKIP() << "no AVX2 here: only the portable kernel and the splits were compared";
+  set_simd_level(had);
 }
 
 }  // namespace

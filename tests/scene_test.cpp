@@ -93,6 +93,29 @@ TEST(Scene, CalmAirLeavesTheTreeAtRest) {
   }
 }
 
+TEST(Scene, WithoutLeafDynamicsLeavesRideRigidlyAndBranchesStillSway) {
+  SceneDesc d = scene_from_preset("maple", 1);
+  d.wind.mean_speed = 10.0;
+  SceneDesc off = d;
+  off.sim.leaf_dynamics = false;
+  Scene with(d), without(off);
+  for (int k = 0; k < 45; ++k) with.step(1.0 / 30.0), without.step(1.0 / 30.0);
+  // The branches' motion does not depend on the leaves' flutter (it loads them only through
+  // the leaves' drag, which both keep): the same segment poses bit for bit.
+  const Pose &a = with.pose(0), &b = without.pose(0);
+  ASSERT_EQ(a.base.size(), b.base.size());
+  EXPECT_EQ(0, std::memcmp(a.base.data(), b.base.data(), a.base.size() * sizeof(Vec3)));
+  float moved = 0.0f;
+  for (size_t i = 0; i < b.base.size(); ++i) moved = std::max(moved, glm::length(b.base[i] - with.tree(0).skeleton.base[i]));
+  EXPECT_GT(moved, 0.01f);
+  float turned = 0.0f;
+  for (size_t l = 0; l < b.leaf_rotation.size(); ++l) {
+    EXPECT_EQ(b.leaf_rotation[l].w, 1.0f) << l;
+    turned = std::max(turned, 1.0f - std::abs(a.leaf_rotation[l].w));
+  }
+  EXPECT_GT(turned, 1e-3f) << "with leaf dynamics the leaves do turn";
+}
+
 TEST(Scene, RejectsBadTimeSteps) {
   Scene s(scene_from_preset("birch", 1));
   EXPECT_THROW(s.step(0.0), InputError);
@@ -149,6 +172,7 @@ mean_speed = 7.5
 [sim]
 solver = "paper"
 leaf_frequency = 4.0
+leaf_dynamics = false
 [[tree]]
 preset = "birch"
 position = [1, 2, 0]
@@ -167,6 +191,7 @@ spacing = 6
   EXPECT_DOUBLE_EQ(d.wind.mean_speed, 7.5);
   EXPECT_EQ(d.sim.solver, SolverKind::Paper);
   EXPECT_DOUBLE_EQ(d.sim.leaf_frequency_hz, 4.0);
+  EXPECT_FALSE(d.sim.leaf_dynamics);
   EXPECT_EQ(d.trees[0].species, "birch");
   EXPECT_FLOAT_EQ(d.trees[0].position.y, 2.0f);
   EXPECT_FLOAT_EQ(d.trees[0].yaw_deg, 90.0f);

@@ -30,6 +30,32 @@ void beam_pose_group(const BeamKernelArgs& a, int32_t gi, int lane0) {
   }
   Q4<V> rp{V::load(pr[0]), V::load(pr[1]), V::load(pr[2]), V::load(pr[3])};
   V3<V> bp{V::load(pb[0]), V::load(pb[1]), V::load(pb[2])};
+  if (a.modes != nullptr) {
+    // Advance the modal state over dt: the exact transition of q'' + 2 zeta w q' + w^2 q = f
+    // for the force f gathered by the previous pass held over the step, then the implicit
+    // aerodynamic damping (split step): v /= 1 + c_a dt.
+    alignas(32) float f[4][W], ca[2][W];
+    for (int l = 0; l < W; ++l) {
+      const int32_t b = g.branch[lane0 + l];
+      for (int c = 0; c < 4; ++c) f[c][l] = b >= 0 ? a.loads[b].f[c] : 0.0f;
+      for (int c = 0; c < 2; ++c) ca[c][l] = b >= 0 ? a.loads[b].ca[c] : 0.0f;
+    }
+    const BeamLaneModes& m = a.modes[gi];
+    const V dt = V::set(a.dt), one = V::set(1.0f);
+    for (int c = 0; c < 4; ++c) {
+      const int j = c & 1;  // x mode 0, x mode 1, y mode 0, y mode 1
+      const V qs = V::load(f[c]) * V::load(m.inv_w2[j] + lane0), dq = V::load(q[c]) - qs, vc = V::load(v[c]);
+      const V qn = qs + V::load(m.a11[j] + lane0) * dq + V::load(m.a12[j] + lane0) * vc;
+      const V vn = V::load(m.a21[j] + lane0) * dq + V::load(m.a22[j] + lane0) * vc;
+      qn.store(q[c]);
+      (vn / (one + V::load(ca[j]) * dt)).store(v[c]);
+    }
+    for (int l = 0; l < W; ++l) {
+      const int32_t b = g.branch[lane0 + l];
+      if (b < 0) continue;
+      for (int c = 0; c < 4; ++c) a.state[8 * b + c] = q[c][l], a.state[8 * b + 4 + c] = v[c][l];
+    }
+  }
   const V q0 = V::load(q[0]), q1 = V::load(q[1]), q2 = V::load(q[2]), q3 = V::load(q[3]);
   const V v0 = V::load(v[0]), v1 = V::load(v[1]), v2 = V::load(v[2]), v3 = V::load(v[3]);
   V3<V> pex, pey, pez;

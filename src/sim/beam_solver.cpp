@@ -448,6 +448,17 @@ const std::vector<ModeStep>& BeamModel::steps_for(double dt) const {
     steps_.resize(2 * branches_.size());
     for (size_t b = 0; b < branches_.size(); ++b)
       for (int j = 0; j < 2; ++j) steps_[2 * b + j] = mode_step(branches_[b].omega[j], zeta_, dt);
+    lane_modes_.assign(lane_groups_.size(), BeamLaneModes{});
+    for (size_t g = 0; g < lane_groups_.size(); ++g)
+      for (int l = 0; l < kLanes; ++l) {
+        const int32_t b = lane_groups_[g].branch[l];
+        if (b < 0) continue;
+        for (int j = 0; j < 2; ++j) {
+          const ModeStep& m = steps_[2 * size_t(b) + size_t(j)];
+          BeamLaneModes& o = lane_modes_[g];
+          o.a11[j][l] = m.a11, o.a12[j][l] = m.a12, o.a21[j][l] = m.a21, o.a22[j][l] = m.a22, o.inv_w2[j][l] = m.inv_w2;
+        }
+      }
     steps_dt_.store(dt, std::memory_order_release);
   }
   return steps_;
@@ -455,7 +466,7 @@ const std::vector<ModeStep>& BeamModel::steps_for(double dt) const {
 
 size_t BeamModel::bytes() const {
   return segs_.size() * sizeof(BeamSegment) + branches_.size() * sizeof(BeamBranch) + phi_tip_.size() * sizeof(float) +
-         steps_.size() * sizeof(ModeStep) + lane_steps_.size() * sizeof(BeamLaneStep) +
+         steps_.size() * sizeof(ModeStep) + lane_modes_.size() * sizeof(BeamLaneModes) + lane_steps_.size() * sizeof(BeamLaneStep) +
          lane_groups_.size() * sizeof(BeamLaneGroup) + parent_segment_.size() * sizeof(int32_t);
 }
 
@@ -476,22 +487,22 @@ void BeamSolver::set_external_loads(std::vector<ExternalLoad> loads) {
 
 double BeamSolver::trunk_frequency_hz() const { return model_->branches()[0].omega[0] / (2.0 * kPi); }
 
-void BeamSolver::pose_and_loads() {
+void BeamSolver::pose_and_loads(double dt) {
   // Level by level; within a level, fixed blocks of lane groups (parallel_for), each writing
-  // only its own segments and loads: the same result at any thread count.
+  // only its own segments, states and loads: the same result at any thread count.
   for (const auto& range : model_->level_groups()) {
     const int32_t g0 = range.first, n = range.second - range.first;
-    if (threads_ <= 1 || n < 8) {
-      pose_groups(g0, g0 + n);
+    if (threads_ <= 1 || n < 4) {
+      pose_groups(g0, g0 + n, dt);
       continue;
     }
-    parallel_for(size_t(n), threads_, [&](size_t b, size_t e) { pose_groups(g0 + int32_t(b), g0 + int32_t(e)); });
+    parallel_for(size_t(n), threads_, [&](size_t b, size_t e) { pose_groups(g0 + int32_t(b), g0 + int32_t(e), dt); });
   }
   add_external_loads();
   gather_children();
 }
 
-void BeamSolver::pose_groups(int32_t g0, int32_t g1) {
+void BeamSolver::pose_groups(int32_t g0, int32_t g1, double dt) {
   static_assert(sizeof(Quat) == 4 * sizeof(float) && sizeof(Vec3) == 3 * sizeof(float), "packed glm types");
   static_assert(sizeof(BranchState) == 8 * sizeof(float), "q[4], v[4]");
   BeamKernelArgs a;
@@ -499,6 +510,10 @@ void BeamSolver::pose_groups(int32_t g0, int32_t g1) {
   a.groups = model_->lane_groups().data();
   a.parent_segment = model_->parent_segments().data();
   a.state = &state_.data()->q[0];
+  if (dt > 0.0) {
+    a.modes = model_->lane_modes().data();
+    a.dt = static_cast<float>(dt);
+  }
   a.lattice.v = &lattice_.v.data()->x;
   a.lattice.n = lattice_.n;
   for (int c = 0; c < 3; ++c) a.lattice.lo[c] = lattice_.lo[c], a.lattice.scale[c] = lattice_.scale[c];
@@ -507,10 +522,11 @@ void BeamSolver::pose_groups(int32_t g0, int32_t g1) {
   a.rot = &pose_.rotation.data()->x;  // GLM_FORCE_XYZW_ONLY: x, y, z, w
   a.base = &pose_.base.data()->x;
   a.loads = load_.data();
-  if (simd_avx2_enabled())
-    beam_pose_groups_avx2(a, g0, g1);
-  else
-    beam_pose_groups_scalar(a, g0, g1);
+  switch (simd_level()) {
+    case SimdLevel::Avx512: beam_pose_groups_avx512(a, g0, g1); break;
+    case SimdLevel::Avx2: beam_pose_groups_avx2(a, g0, g1); break;
+    case SimdLevel::Portable: beam_pose_groups_scalar(a, g0, g1); break;
+  }
 }
 
 namespace {
@@ -591,31 +607,18 @@ void BeamSolver::gather_children() {
 }
 
 void BeamSolver::step(double t, double dt, const WindSampler& wind) {
-  const std::vector<ModeStep>& ms = model_->steps_for(dt);
+  model_->steps_for(dt);  // the transitions for this dt (BeamModel::lane_modes)
   const double tm = t + 0.5 * dt;
   // (t + dt) + dt/2 of the last step and t + dt/2 now differ only by rounding.
   if (!loads_valid_ || std::abs(loads_time_ - tm) > 1e-9 * std::max(1.0, std::abs(tm))) {
     wind(tm, lattice_);
     pose_and_loads();
   }
-  const float fdt = static_cast<float>(dt);
-  for (size_t b = 0; b < state_.size(); ++b) {
-    BranchState& st = state_[b];
-    const BranchLoad& ld = load_[b];
-    for (int k = 0; k < 4; ++k) {
-      const int j = k & 1;
-      const ModeStep& m = ms[2 * b + j];
-      const float qs = ld.f[k] * m.inv_w2, dq = st.q[k] - qs;
-      const float qn = qs + m.a11 * dq + m.a12 * st.v[k];
-      const float vn = m.a21 * dq + m.a22 * st.v[k];
-      st.q[k] = qn;
-      st.v[k] = vn / (1.0f + ld.ca[j] * fdt);  // implicit aerodynamic damping (split step)
-    }
-  }
-  // Pose at t + dt and the loads for the next step, assumed to be as long as this one.
+  // Advance every branch's modes over dt with those loads, pose at t + dt and gather the
+  // loads for the next step (assumed to be as long as this one), in one pass per lane group.
   loads_time_ = t + 1.5 * dt;
   wind(loads_time_, lattice_);
-  pose_and_loads();
+  pose_and_loads(dt);
   loads_valid_ = true;
 }
 

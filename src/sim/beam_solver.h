@@ -79,6 +79,8 @@ class BeamModel {
   const std::vector<int32_t>& parent_segments() const { return parent_segment_; }
   /// The transitions for dt (2 per branch), computed once per dt; thread-safe.
   const std::vector<ModeStep>& steps_for(double dt) const;
+  /// The same transitions per lane group (valid after steps_for(dt) for the same dt).
+  const std::vector<BeamLaneModes>& lane_modes() const { return lane_modes_; }
   size_t bytes() const;
 
  private:
@@ -98,6 +100,7 @@ class BeamModel {
   mutable std::mutex mutex_;
   mutable std::atomic<double> steps_dt_{-1.0};
   mutable std::vector<ModeStep> steps_;
+  mutable std::vector<BeamLaneModes> lane_modes_;
 };
 
 /// Per-branch hot state: 4 modal coordinates (x mode 0, x mode 1, y mode 0, y mode 1).
@@ -129,10 +132,11 @@ class BeamSolver final : public TreeSolver {
   void set_threads(int threads) override { threads_ = threads < 1 ? 1 : threads; }
 
  private:
-  /// Poses the tree from the modal state and gathers loads with the current lattice.
-  void pose_and_loads();
+  /// Poses the tree from the modal state and gathers loads with the current lattice; with
+  /// dt > 0 first advances the modal state over dt with the loads gathered last time.
+  void pose_and_loads(double dt = 0.0);
   /// pose_and_loads for lane groups [g0, g1) (one level or less), no gathering.
-  void pose_groups(int32_t g0, int32_t g1);
+  void pose_groups(int32_t g0, int32_t g1, double dt);
   void add_external_loads();
   void gather_children();
 

@@ -8,10 +8,11 @@
 
 namespace treesway::sim {
 
-/// Branches posed side by side: one per SIMD lane. Eight lanes = one AVX2 register of floats.
-inline constexpr int kLanes = 8;
+/// Branches (and leaves) side by side: one per SIMD lane. Sixteen lanes = one AVX-512 register
+/// of floats, or two AVX2 registers (the AVX2 kernels take a group in two halves).
+inline constexpr int kLanes = 16;
 
-/// Segment k of the eight branches of a lane group, structure-of-arrays. A lane whose branch is
+/// Segment k of the branches of a lane group, structure-of-arrays. A lane whose branch is
 /// shorter than the group's longest (or an empty lane) holds a padding entry: identity
 /// rotation, no offset, no stiffness or drag, seg = -1; it moves nothing and loads nothing.
 struct alignas(32) BeamLaneStep {
@@ -26,11 +27,22 @@ struct alignas(32) BeamLaneStep {
 };
 static_assert(sizeof(BeamLaneStep) == 15 * 4 * kLanes, "no hidden padding");
 
-/// Up to eight branches of one level (no branch is the ancestor of another), similar in length.
+/// Up to kLanes branches of one level (no branch is the ancestor of another), similar in length.
 struct BeamLaneGroup {
   int32_t first_step = 0;  ///< index of its first BeamLaneStep
   int32_t steps = 0;       ///< its longest branch's segment count
-  int32_t branch[kLanes] = {-1, -1, -1, -1, -1, -1, -1, -1};  ///< -1: empty lane
+  int32_t branch[kLanes];  ///< -1: empty lane
+  BeamLaneGroup() {
+    for (int32_t& b : branch) b = -1;
+  }
+};
+
+/// The modal step of a lane group's branches for one dt (BeamModel::steps_for): the exact
+/// zero-order-hold transition of each of the two modes (index 0, 1), structure-of-arrays.
+/// Empty lanes are all zero.
+struct alignas(32) BeamLaneModes {
+  float a11[2][kLanes], a12[2][kLanes], a21[2][kLanes], a22[2][kLanes];
+  float inv_w2[2][kLanes];  ///< 1 / omega^2: static response per unit modal force
 };
 
 /// What the pose pass gathers per branch (plain floats; read by BeamSolver::gather_children).
@@ -55,7 +67,11 @@ struct BeamKernelArgs {
   const BeamLaneStep* steps = nullptr;
   const BeamLaneGroup* groups = nullptr;
   const int32_t* parent_segment = nullptr;  ///< per branch, -1 for the trunk
-  const float* state = nullptr;             ///< per branch: q[4], v[4]
+  float* state = nullptr;                   ///< per branch: q[4], v[4]
+  /// When set: first advance each lane's modal state over dt with the loads the previous pass
+  /// left in `loads` (BeamSolver::step), then pose. Null: pose from the state as it is.
+  const BeamLaneModes* modes = nullptr;
+  float dt = 0.0f;
   LatticeView lattice;
   float max_bend = 0.4f;  ///< rad
   float inv_ur = 0.0f;    ///< 1 / leaf reconfiguration speed, s/m
@@ -64,7 +80,7 @@ struct BeamKernelArgs {
   BeamBranchLoad* loads = nullptr;
 };
 
-/// Eight consecutive leaves, structure-of-arrays (sim/leaf_kernel.h). The last block of a tree
+/// kLanes consecutive leaves, structure-of-arrays (sim/leaf_kernel.h). The last block of a tree
 /// is padded with copies of its first leaf (seg valid, so every lane reads real data); their
 /// results are never stored.
 struct alignas(32) LeafLaneBlock {
@@ -79,7 +95,7 @@ struct alignas(32) LeafLaneBlock {
 };
 static_assert(sizeof(LeafLaneBlock) == 16 * 4 * kLanes, "no hidden padding");
 
-/// Leaf state in blocks of eight: flap and twist angles (rad) and rates (rad/s).
+/// Leaf state in blocks of kLanes: flap and twist angles (rad) and rates (rad/s).
 struct alignas(32) LeafStateBlock {
   float flap[kLanes], twist[kLanes], flap_rate[kLanes], twist_rate[kLanes];
 };
@@ -97,19 +113,27 @@ struct LeafKernelArgs {
   float cd = 0.0f, cl = 0.0f, max_angle = 0.0f, flutter = 0.0f;
 };
 
-/// Advances the leaves of blocks [k0, k1), all eight lanes; the portable one also does single
-/// lanes (lane0 .. lane1 of block k) for ranges that do not start or end on a block.
-void leaf_step_blocks_avx2(const LeafKernelArgs& a, int64_t k0, int64_t k1);
-void leaf_step_lanes_scalar(const LeafKernelArgs& a, int64_t block, int lane0, int lane1);
 
 /// Poses lane groups [g0, g1) (one level or less) and gathers their own loads.
 void beam_pose_groups_scalar(const BeamKernelArgs& a, int32_t g0, int32_t g1);
 void beam_pose_groups_avx2(const BeamKernelArgs& a, int32_t g0, int32_t g1);
+void beam_pose_groups_avx512(const BeamKernelArgs& a, int32_t g0, int32_t g1);
 
-/// Whether the AVX2 kernels run: the CPU has AVX2, the build has the kernels, and
-/// TREESWAY_SIMD is not "scalar" (read once). Both give bit-identical results.
-bool simd_avx2_enabled();
-/// Forces the portable kernels (tests compare the two); returns the previous setting.
-bool set_simd_avx2_enabled(bool on);
+/// Advances the leaves of blocks [k0, k1), all lanes; the portable one does lanes
+/// [lane0, lane1) of one block (for ranges that do not start or end on a block).
+void leaf_step_blocks_avx2(const LeafKernelArgs& a, int64_t k0, int64_t k1);
+void leaf_step_blocks_avx512(const LeafKernelArgs& a, int64_t k0, int64_t k1);
+void leaf_step_lanes_scalar(const LeafKernelArgs& a, int64_t block, int lane0, int lane1);
+
+/// Which kernels run. All give bit-identical results; they differ only in speed.
+enum class SimdLevel { Portable = 0, Avx2 = 1, Avx512 = 2 };
+/// The best level this CPU and build have, lowered by TREESWAY_SIMD=portable|avx2 (read once).
+SimdLevel simd_level();
+/// Sets the level (tests compare them), lowered to what the CPU and build have; returns the
+/// previous one. Not thread-safe against running solvers.
+SimdLevel set_simd_level(SimdLevel level);
+/// The best level this CPU and build support.
+SimdLevel simd_level_supported();
+const char* simd_level_name(SimdLevel level);
 
 }  // namespace treesway::sim

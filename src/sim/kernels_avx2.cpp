@@ -1,8 +1,8 @@
-// The AVX2 instantiations of the sway kernels. CMakeLists.txt compiles this file alone with
-// -mavx2 (x86-64 only); the rest of the library stays baseline x86-64, and these functions run
-// only after simd_avx2_enabled() has checked the CPU. Nothing here but the kernel templates
-// and intrinsics: no glm and no standard-library inline code that the linker could merge with
-// the baseline build's copies (see sim/lanes_scalar.h).
+// The AVX2 instantiations of the sway kernels: a 16-lane group or block in two halves of eight.
+// CMakeLists.txt compiles this file alone with -mavx2 (x86-64 only); the rest of the library
+// stays baseline x86-64, and these functions run only after simd_level() has checked the CPU.
+// Nothing here but the kernel templates and intrinsics: no glm and no standard-library inline
+// code that the linker could merge with the baseline build's copies (see sim/lanes_scalar.h).
 #include "sim/kernel_data.h"
 
 #if defined(__AVX2__)
@@ -15,11 +15,13 @@ namespace treesway::sim {
 extern const bool kAvx2KernelsBuilt = true;
 
 void beam_pose_groups_avx2(const BeamKernelArgs& a, int32_t g0, int32_t g1) {
-  for (int32_t g = g0; g < g1; ++g) lanes::beam_pose_group<lanes::F8>(a, g, 0);
+  for (int32_t g = g0; g < g1; ++g)
+    for (int l = 0; l < kLanes; l += lanes::F8::width) lanes::beam_pose_group<lanes::F8>(a, g, l);
 }
 
 void leaf_step_blocks_avx2(const LeafKernelArgs& a, int64_t k0, int64_t k1) {
-  for (int64_t k = k0; k < k1; ++k) lanes::leaf_step_lanes<lanes::F8>(a, k, 0, kLanes);
+  for (int64_t k = k0; k < k1; ++k)
+    for (int l = 0; l < kLanes; l += lanes::F8::width) lanes::leaf_step_lanes<lanes::F8>(a, k, l, kLanes);
 }
 
 }  // namespace treesway::sim
@@ -32,7 +34,7 @@ namespace treesway::sim {
 
 extern const bool kAvx2KernelsBuilt = false;
 
-// Not built for AVX2 (another architecture): never called, simd_avx2_enabled() is false.
+// Not built for AVX2 (another architecture): never called, simd_level() says so.
 void beam_pose_groups_avx2(const BeamKernelArgs&, int32_t, int32_t) { std::abort(); }
 void leaf_step_blocks_avx2(const LeafKernelArgs&, int64_t, int64_t) { std::abort(); }
 

@@ -1,6 +1,7 @@
 // The portable instantiations of the sway kernels (one lane at a time) and the choice
-// between them and the AVX2 ones (sim/kernels_avx2.cpp). Both give bit-identical results;
-// the AVX2 kernels are about 5x faster (bench/results/sim.md).
+// between them and the AVX2 / AVX-512 ones (sim/kernels_avx2.cpp, sim/kernels_avx512.cpp).
+// All give bit-identical results; the SIMD ones are 5-8x faster (bench/results/sim.md).
+#include <algorithm>
 #include <atomic>
 #include <cstdlib>
 #include <cstring>
@@ -13,6 +14,7 @@
 namespace treesway::sim {
 
 extern const bool kAvx2KernelsBuilt;
+extern const bool kAvx512KernelsBuilt;
 
 void beam_pose_groups_scalar(const BeamKernelArgs& a, int32_t g0, int32_t g1) {
   for (int32_t g = g0; g < g1; ++g)
@@ -25,41 +27,53 @@ void leaf_step_lanes_scalar(const LeafKernelArgs& a, int64_t block, int lane0, i
 
 namespace {
 
-bool cpu_has_avx2() {
+SimdLevel detect() {
 #if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
-  return __builtin_cpu_supports("avx2");
-#else
-  return false;
+  if (kAvx512KernelsBuilt && __builtin_cpu_supports("avx512f")) return SimdLevel::Avx512;
+  if (kAvx2KernelsBuilt && __builtin_cpu_supports("avx2")) return SimdLevel::Avx2;
 #endif
+  return SimdLevel::Portable;
 }
 
-std::atomic<int>& simd_setting() {
-  // -1: not decided yet; 0: portable kernels; 1: AVX2.
-  static std::atomic<int> s{-1};
+std::atomic<int>& setting() {
+  static std::atomic<int> s{-1};  // -1: not decided yet, else a SimdLevel
   return s;
-}
-
-bool decide() {
-  const char* env = std::getenv("TREESWAY_SIMD");
-  const bool forbid = env != nullptr && std::strcmp(env, "scalar") == 0;
-  return kAvx2KernelsBuilt && cpu_has_avx2() && !forbid;
 }
 
 }  // namespace
 
-bool simd_avx2_enabled() {
-  int s = simd_setting().load(std::memory_order_relaxed);
-  if (s < 0) {
-    s = decide() ? 1 : 0;
-    simd_setting().store(s, std::memory_order_relaxed);
-  }
-  return s == 1;
+SimdLevel simd_level_supported() {
+  static const SimdLevel best = detect();
+  return best;
 }
 
-bool set_simd_avx2_enabled(bool on) {
-  const bool was = simd_avx2_enabled();
-  simd_setting().store(on && kAvx2KernelsBuilt && cpu_has_avx2() ? 1 : 0, std::memory_order_relaxed);
+SimdLevel simd_level() {
+  int s = setting().load(std::memory_order_relaxed);
+  if (s < 0) {
+    SimdLevel level = simd_level_supported();
+    if (const char* env = std::getenv("TREESWAY_SIMD")) {
+      if (std::strcmp(env, "portable") == 0 || std::strcmp(env, "scalar") == 0) level = SimdLevel::Portable;
+      if (std::strcmp(env, "avx2") == 0 && level > SimdLevel::Avx2) level = SimdLevel::Avx2;
+    }
+    s = static_cast<int>(level);
+    setting().store(s, std::memory_order_relaxed);
+  }
+  return static_cast<SimdLevel>(s);
+}
+
+SimdLevel set_simd_level(SimdLevel level) {
+  const SimdLevel was = simd_level();
+  setting().store(static_cast<int>(std::min(level, simd_level_supported())), std::memory_order_relaxed);
   return was;
+}
+
+const char* simd_level_name(SimdLevel level) {
+  switch (level) {
+    case SimdLevel::Avx512: return "avx512";
+    case SimdLevel::Avx2: return "avx2";
+    case SimdLevel::Portable: break;
+  }
+  return "portable";
 }
 
 }  // namespace treesway::sim

@@ -18,6 +18,7 @@ struct M8 {
 struct I8 {
   __m256i v;
   static I8 set(int32_t x) { return {_mm256_set1_epi32(x)}; }
+  static I8 load(const int32_t* p) { return {_mm256_loadu_si256(reinterpret_cast<const __m256i*>(p))}; }
 };
 struct F8 {
   __m256 v;
@@ -56,6 +57,17 @@ inline F8 to_float(I8 a) { return {_mm256_cvtepi32_ps(a.v)}; }
 inline I8 operator+(I8 a, I8 b) { return {_mm256_add_epi32(a.v, b.v)}; }
 inline I8 operator*(I8 a, I8 b) { return {_mm256_mullo_epi32(a.v, b.v)}; }
 inline F8 gather(const float* base, I8 idx) { return {_mm256_i32gather_ps(base, idx.v, 4)}; }
+inline void store_interleaved4(float* dst, F8 a, F8 b, F8 c, F8 d) {
+  // 4 x 8 transpose: per 128-bit half, (a0 b0 c0 d0)(a1 b1 c1 d1)...
+  const __m256 ab_lo = _mm256_unpacklo_ps(a.v, b.v), ab_hi = _mm256_unpackhi_ps(a.v, b.v);  // a0 b0 a1 b1 | a4 b4 a5 b5
+  const __m256 cd_lo = _mm256_unpacklo_ps(c.v, d.v), cd_hi = _mm256_unpackhi_ps(c.v, d.v);
+  const __m256 l0 = _mm256_shuffle_ps(ab_lo, cd_lo, 0x44), l1 = _mm256_shuffle_ps(ab_lo, cd_lo, 0xEE);  // lanes 0 1 | 4 5
+  const __m256 l2 = _mm256_shuffle_ps(ab_hi, cd_hi, 0x44), l3 = _mm256_shuffle_ps(ab_hi, cd_hi, 0xEE);  // lanes 2 3 | 6 7
+  _mm256_storeu_ps(dst + 0, _mm256_permute2f128_ps(l0, l1, 0x20));   // lanes 0, 1
+  _mm256_storeu_ps(dst + 8, _mm256_permute2f128_ps(l2, l3, 0x20));   // lanes 2, 3
+  _mm256_storeu_ps(dst + 16, _mm256_permute2f128_ps(l0, l1, 0x31));  // lanes 4, 5
+  _mm256_storeu_ps(dst + 24, _mm256_permute2f128_ps(l2, l3, 0x31));  // lanes 6, 7
+}
 
 }  // namespace
 }  // namespace treesway::sim::lanes

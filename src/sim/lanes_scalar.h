@@ -23,6 +23,7 @@ struct M1 {
 struct I1 {
   int32_t v;
   static I1 set(int32_t x) { return {x}; }
+  static I1 load(const int32_t* p) { return {*p}; }
 };
 struct F1 {
   float v;
@@ -68,6 +69,10 @@ inline I1 operator+(I1 a, I1 b) { return {a.v + b.v}; }
 inline I1 operator*(I1 a, I1 b) { return {a.v * b.v}; }
 /// base[idx] in each lane.
 inline F1 gather(const float* base, I1 idx) { return {base[idx.v]}; }
+/// dst[4 l + c] = (a, b, c, d)[c][l]: four lane vectors stored interleaved (x, y, z, w per lane).
+inline void store_interleaved4(float* dst, F1 a, F1 b, F1 c, F1 d) {
+  dst[0] = a.v, dst[1] = b.v, dst[2] = c.v, dst[3] = d.v;
+}
 
 }  // namespace
 }  // namespace treesway::sim::lanes

@@ -35,20 +35,17 @@ void leaf_step_lanes(const LeafKernelArgs& a, std::ptrdiff_t k, int lane0, int l
   const LeafLaneBlock& B = a.blocks[k];
   LeafStateBlock& S = a.state[k];
   // The posed frame of each lane's segment.
-  alignas(32) float sr[4][W], sb[3][W];
-  for (int l = 0; l < W; ++l) {
-    const std::ptrdiff_t s = B.seg[lane0 + l];
-    for (int c = 0; c < 4; ++c) sr[c][l] = a.rot[4 * s + c];
-    for (int c = 0; c < 3; ++c) sb[c][l] = a.base[3 * s + c];
-  }
-  const Q4<V> q{V::load(sr[0]), V::load(sr[1]), V::load(sr[2]), V::load(sr[3])};
+  using I = typename V::Int;
+  const I seg = I::load(B.seg + lane0), seg4 = seg * I::set(4), seg3 = seg * I::set(3);
+  const Q4<V> q{gather(a.rot, seg4), gather(a.rot + 1, seg4), gather(a.rot + 2, seg4), gather(a.rot + 3, seg4)};
+  const V3<V> sb{gather(a.base, seg3), gather(a.base + 1, seg3), gather(a.base + 2, seg3)};
   V3<V> ex, ey, ez;
   axes(q, ex, ey, ez);  // the columns of the segment's rotation matrix
   auto to_world = [&](const float (&v)[3][kLanes]) {
     const V x = V::load(v[0] + lane0), y = V::load(v[1] + lane0), z = V::load(v[2] + lane0);
     return ex * x + ey * y + ez * z;
   };
-  const V3<V> p = V3<V>{V::load(sb[0]), V::load(sb[1]), V::load(sb[2])} + to_world(B.pos);
+  const V3<V> p = sb + to_world(B.pos);
   const V3<V> u = sample(a.lattice, p);
   const V3<V> n = to_world(B.normal), wdir = to_world(B.width);
   const V zero = V::zero(), one = V::set(1.0f);
@@ -89,9 +86,16 @@ void leaf_step_lanes(const LeafKernelArgs& a, std::ptrdiff_t k, int lane0, int l
   const V half = V::set(0.5f);
   small_cos_sin(half * flap, c_f, s_f);
   small_cos_sin(half * twist, c_t, s_t);
-  alignas(32) float out[8][W];
+  const V rx = s_f * c_t, ry = c_f * s_t, rz = s_f * s_t, rw = c_f * c_t;
+  if (lane0 + W <= lane_end) {  // all lanes stored
+    flap.store(S.flap + lane0), twist.store(S.twist + lane0);
+    flap_rate.store(S.flap_rate + lane0), twist_rate.store(S.twist_rate + lane0);
+    store_interleaved4(a.leaf_rot + 4 * (k * kLanes + lane0), rx, ry, rz, rw);
+    return;
+  }
+  alignas(64) float out[8][W];
   flap.store(out[0]), twist.store(out[1]), flap_rate.store(out[2]), twist_rate.store(out[3]);
-  (s_f * c_t).store(out[4]), (c_f * s_t).store(out[5]), (s_f * s_t).store(out[6]), (c_f * c_t).store(out[7]);
+  rx.store(out[4]), ry.store(out[5]), rz.store(out[6]), rw.store(out[7]);
   for (int l = 0; l < W && lane0 + l < lane_end; ++l) {
     const int j = lane0 + l;
     S.flap[j] = out[0][l], S.twist[j] = out[1][l], S.flap_rate[j] = out[2][l], S.twist_rate[j] = out[3][l];

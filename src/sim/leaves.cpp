@@ -99,9 +99,10 @@ void LeafSolver::step(double t_end, double dt, const WindLattice& lattice, Pose&
   a.cl = model_->cl();
   a.max_angle = model_->max_angle();
   a.flutter = model_->flutter();
-  // Whole blocks in AVX2 lanes; the ends of a range that do not fall on a block boundary
+  // Whole blocks in SIMD lanes; the ends of a range that do not fall on a block boundary
   // (and the padded last block) lane by lane, with the same bits.
-  const bool simd = simd_avx2_enabled();
+  const SimdLevel level = simd_level();
+  const bool simd = level != SimdLevel::Portable;
   const auto L = static_cast<int64_t>(kLanes);
   const auto b0 = static_cast<int64_t>(begin), b1 = static_cast<int64_t>(end);
   int64_t k = b0 / L;
@@ -110,7 +111,10 @@ void LeafSolver::step(double t_end, double dt, const WindLattice& lattice, Pose&
     if (simd && lo == 0 && hi == kLanes) {
       int64_t k_end = k + 1;
       while ((k_end + 1) * L <= b1) ++k_end;
-      leaf_step_blocks_avx2(a, k, k_end);
+      if (level == SimdLevel::Avx512)
+        leaf_step_blocks_avx512(a, k, k_end);
+      else
+        leaf_step_blocks_avx2(a, k, k_end);
       k = k_end;
       continue;
     }

@@ -41,6 +41,7 @@ SimParams parse_sim_table(config::Table& t) {
   p.leaf_twist_ratio = t.number("leaf_twist_ratio", p.leaf_twist_ratio, 1e-6, 10.0);
   p.leaf_flutter = t.number("leaf_flutter", p.leaf_flutter, 0.0, 2.0);
   p.leaf_reconfiguration_speed = t.number("leaf_reconfiguration_speed", p.leaf_reconfiguration_speed, 0.0, 100.0, "m/s");
+  p.leaf_dynamics = t.boolean("leaf_dynamics", p.leaf_dynamics);
   p.max_bend_deg = t.number("max_bend", p.max_bend_deg, 1e-6, 90.0, "degrees");
   p.wind_lattice = t.integer("wind_lattice", p.wind_lattice, 2, 16);
   p.wind_sample_dt = t.number("wind_sample_dt", p.wind_sample_dt, 0.0, 1.0, "s");
@@ -278,6 +279,7 @@ struct Scene::Impl {
     };
     in.solver->set_threads(leaf_threads);
     in.solver->step(time, dt, sampler);
+    if (!desc.sim.leaf_dynamics) return;  // leaves stay at rest on their segments
     Pose& pose = in.solver->mutable_pose();
     const size_t nl = in.leaves->count();
     if (leaf_threads <= 1 || nl < 4096) {

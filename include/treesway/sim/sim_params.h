@@ -41,6 +41,10 @@ struct SimParams {
   /// and below for broad leaves above a few m/s). The leaves' drag on their segment is
   /// k u^2 / (1 + u / leaf_reconfiguration_speed); 0 = off (rigid leaves). m/s, [0, 100].
   double leaf_reconfiguration_speed = 3.0;
+  /// Leaves turn on their stalks (flap and twist, src/sim/leaves.*). false: they ride rigidly
+  /// on their segments and cost nothing per step (their drag still loads the branches) - for
+  /// needles, distant trees, or when only the branches' motion is wanted.
+  bool leaf_dynamics = true;
 
   // --- beam solver ---
   double max_bend_deg = 25.0;  ///< largest bend of one segment relative to its predecessor, degrees. Allowed (0, 90].

@@ -1,0 +1,79 @@
+// Internal: 16-wide AVX-512 lane types for the sway kernels; the exact counterpart of
+// sim/lanes_scalar.h (read its header comment). Included only by sim/kernels_avx512.cpp, the
+// translation unit compiled with -mavx512f, and only run after a CPUID check. AVX-512F alone
+// (bitwise float operations go through the integer unit), no FMA: see sim/lanes_avx2.h.
+#pragma once
+
+#include <immintrin.h>
+
+#include <cstdint>
+
+namespace treesway::sim::lanes {
+namespace {  // NOLINT(cert-dcl59-cpp,google-build-namespaces): internal linkage, see lanes_scalar.h
+
+struct M16 {
+  __mmask16 m;
+};
+struct I16 {
+  __m512i v;
+  static I16 set(int32_t x) { return {_mm512_set1_epi32(x)}; }
+  static I16 load(const int32_t* p) { return {_mm512_loadu_si512(p)}; }
+};
+struct F16 {
+  __m512 v;
+  static constexpr int width = 16;
+  using Mask = M16;
+  using Int = I16;
+  static F16 load(const float* p) { return {_mm512_loadu_ps(p)}; }
+  static F16 set(float x) { return {_mm512_set1_ps(x)}; }
+  static F16 zero() { return {_mm512_setzero_ps()}; }
+  void store(float* p) const { _mm512_storeu_ps(p, v); }
+};
+
+inline __m512i bits(__m512 a) { return _mm512_castps_si512(a); }
+inline __m512 floats(__m512i a) { return _mm512_castsi512_ps(a); }
+
+inline F16 operator+(F16 a, F16 b) { return {_mm512_add_ps(a.v, b.v)}; }
+inline F16 operator-(F16 a, F16 b) { return {_mm512_sub_ps(a.v, b.v)}; }
+inline F16 operator*(F16 a, F16 b) { return {_mm512_mul_ps(a.v, b.v)}; }
+inline F16 operator/(F16 a, F16 b) { return {_mm512_div_ps(a.v, b.v)}; }
+inline F16 operator-(F16 a) { return {floats(_mm512_xor_si512(bits(a.v), _mm512_set1_epi32(INT32_MIN)))}; }
+inline F16& operator+=(F16& a, F16 b) { return a = a + b; }
+inline F16& operator-=(F16& a, F16 b) { return a = a - b; }
+inline F16& operator*=(F16& a, F16 b) { return a = a * b; }
+inline M16 operator>(F16 a, F16 b) { return {_mm512_cmp_ps_mask(a.v, b.v, _CMP_GT_OQ)}; }
+inline M16 operator<(F16 a, F16 b) { return {_mm512_cmp_ps_mask(a.v, b.v, _CMP_LT_OQ)}; }
+inline F16 select(M16 m, F16 a, F16 b) { return {_mm512_mask_blend_ps(m.m, b.v, a.v)}; }
+// vminps/vmaxps: a < b ? a : b and a > b ? a : b, as in the scalar lanes.
+inline F16 vmin(F16 a, F16 b) { return {_mm512_min_ps(a.v, b.v)}; }
+inline F16 vmax(F16 a, F16 b) { return {_mm512_max_ps(a.v, b.v)}; }
+inline F16 vsqrt(F16 a) { return {_mm512_sqrt_ps(a.v)}; }
+inline F16 vabs(F16 a) { return {floats(_mm512_and_si512(bits(a.v), _mm512_set1_epi32(INT32_MAX)))}; }
+inline F16 vcopysign(F16 a, F16 s) {
+  const __m512i mag = _mm512_and_si512(bits(a.v), _mm512_set1_epi32(INT32_MAX));
+  const __m512i sign = _mm512_and_si512(bits(s.v), _mm512_set1_epi32(INT32_MIN));
+  return {floats(_mm512_or_si512(mag, sign))};
+}
+inline F16 vround(F16 a) { return {_mm512_roundscale_ps(a.v, _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC)}; }
+inline I16 to_int(F16 a) { return {_mm512_cvttps_epi32(a.v)}; }
+inline F16 to_float(I16 a) { return {_mm512_cvtepi32_ps(a.v)}; }
+inline I16 operator+(I16 a, I16 b) { return {_mm512_add_epi32(a.v, b.v)}; }
+inline I16 operator*(I16 a, I16 b) { return {_mm512_mullo_epi32(a.v, b.v)}; }
+inline F16 gather(const float* base, I16 idx) { return {_mm512_i32gather_ps(idx.v, base, 4)}; }
+inline void store_interleaved4(float* dst, F16 a, F16 b, F16 c, F16 d) {
+  // 4 x 16 transpose. Per 128-bit block j: l0 = (a b c d) of lane 4j, l1 of lane 4j+1, ...
+  const __m512 ab_lo = _mm512_unpacklo_ps(a.v, b.v), ab_hi = _mm512_unpackhi_ps(a.v, b.v);
+  const __m512 cd_lo = _mm512_unpacklo_ps(c.v, d.v), cd_hi = _mm512_unpackhi_ps(c.v, d.v);
+  const __m512 l0 = _mm512_shuffle_ps(ab_lo, cd_lo, 0x44), l1 = _mm512_shuffle_ps(ab_lo, cd_lo, 0xEE);
+  const __m512 l2 = _mm512_shuffle_ps(ab_hi, cd_hi, 0x44), l3 = _mm512_shuffle_ps(ab_hi, cd_hi, 0xEE);
+  // Then gather block j of l0..l3 into output j (lanes 4j .. 4j+3).
+  const __m512 t0 = _mm512_shuffle_f32x4(l0, l1, 0x44), t1 = _mm512_shuffle_f32x4(l2, l3, 0x44);
+  const __m512 t2 = _mm512_shuffle_f32x4(l0, l1, 0xEE), t3 = _mm512_shuffle_f32x4(l2, l3, 0xEE);
+  _mm512_storeu_ps(dst + 0, _mm512_shuffle_f32x4(t0, t1, 0x88));
+  _mm512_storeu_ps(dst + 16, _mm512_shuffle_f32x4(t0, t1, 0xDD));
+  _mm512_storeu_ps(dst + 32, _mm512_shuffle_f32x4(t2, t3, 0x88));
+  _mm512_storeu_ps(dst + 48, _mm512_shuffle_f32x4(t2, t3, 0xDD));
+}
+
+}  // namespace
+}  // namespace treesway::sim::lanes

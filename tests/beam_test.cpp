@@ -208,8 +208,9 @@ TEST(BeamStability, HurricaneAtLargeStepStaysBounded) {
   for (int k = 0; k < int(600.0 / dt); ++k, t += dt) {
     solver.step(t, dt, wind);
     if (k % 50 == 0) {
-      for (const auto& st : solver.state())
+      for (size_t b = 0; b < solver.branch_count(); ++b)
         for (int j = 0; j < 4; ++j) {
+          const BranchState st = solver.branch_state(b);
           ASSERT_TRUE(std::isfinite(st.q[j]) && std::isfinite(st.v[j]));
           max_q = std::max(max_q, double(std::abs(st.q[j])));
         }
@@ -317,7 +318,8 @@ TEST(BeamLanes, SimdAndPortableKernelsAgreeBitForBit) {
       SCOPED_TRACE(std::string(simd_level_name(level)) + " threads " + std::to_string(threads));
       EXPECT_EQ(0, std::memcmp(a->pose().rotation.data(), other->pose().rotation.data(), n * sizeof(Quat)));
       EXPECT_EQ(0, std::memcmp(a->pose().base.data(), other->pose().base.data(), n * sizeof(Vec3)));
-      EXPECT_EQ(0, std::memcmp(a->state().data(), other->state().data(), a->state().size() * sizeof(BranchState)));
+      EXPECT_EQ(0, std::memcmp(a->lane_state().data(), other->lane_state().data(),
+                               a->lane_state().size() * sizeof(BeamLaneState)));
       ++compared;
     }
   }

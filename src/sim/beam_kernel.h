@@ -18,51 +18,43 @@ template <class V>
 void beam_pose_group(const BeamKernelArgs& a, int32_t gi, int lane0) {
   constexpr int W = V::width;
   const BeamLaneGroup& g = a.groups[gi];
-  // The parent segment's posed frame and the modal state of each lane's branch.
-  alignas(32) float pr[4][W], pb[3][W], q[4][W], v[4][W];
-  for (int l = 0; l < W; ++l) {
-    const int32_t b = g.branch[lane0 + l];
-    const int32_t ps = b >= 0 ? a.parent_segment[b] : -1;
-    for (int c = 0; c < 4; ++c) pr[c][l] = ps >= 0 ? a.rot[4 * ps + c] : (c == 3 ? 1.0f : 0.0f);
-    for (int c = 0; c < 3; ++c) pb[c][l] = ps >= 0 ? a.base[3 * ps + c] : 0.0f;
-    for (int c = 0; c < 4; ++c) q[c][l] = b >= 0 ? a.state[8 * b + c] : 0.0f;
-    for (int c = 0; c < 4; ++c) v[c][l] = b >= 0 ? a.state[8 * b + 4 + c] : 0.0f;
-  }
-  Q4<V> rp{V::load(pr[0]), V::load(pr[1]), V::load(pr[2]), V::load(pr[3])};
-  V3<V> bp{V::load(pb[0]), V::load(pb[1]), V::load(pb[2])};
+  // The parent segment's posed frame (identity for the trunk and empty lanes) and the modal
+  // state of each lane's branch.
+  using I = typename V::Int;
+  const I ps = I::load(g.parent_seg + lane0), ps4 = ps * I::set(4), ps3 = ps * I::set(3);
+  const auto has = V::load(g.has_parent + lane0) > V::set(0.5f);
+  const V zero = V::zero(), one = V::set(1.0f);
+  Q4<V> rp{select(has, gather(a.rot, ps4), zero), select(has, gather(a.rot + 1, ps4), zero),
+           select(has, gather(a.rot + 2, ps4), zero), select(has, gather(a.rot + 3, ps4), one)};
+  V3<V> bp{select(has, gather(a.base, ps3), zero), select(has, gather(a.base + 1, ps3), zero),
+           select(has, gather(a.base + 2, ps3), zero)};
+  BeamLaneState& S = a.state[gi];
+  BeamLaneLoads& out = a.loads[gi];
   if (a.modes != nullptr) {
     // Advance the modal state over dt: the exact transition of q'' + 2 zeta w q' + w^2 q = f
     // for the force f gathered by the previous pass held over the step, then the implicit
     // aerodynamic damping (split step): v /= 1 + c_a dt.
-    alignas(32) float f[4][W], ca[2][W];
-    for (int l = 0; l < W; ++l) {
-      const int32_t b = g.branch[lane0 + l];
-      for (int c = 0; c < 4; ++c) f[c][l] = b >= 0 ? a.loads[b].f[c] : 0.0f;
-      for (int c = 0; c < 2; ++c) ca[c][l] = b >= 0 ? a.loads[b].ca[c] : 0.0f;
-    }
     const BeamLaneModes& m = a.modes[gi];
-    const V dt = V::set(a.dt), one = V::set(1.0f);
+    const V dt = V::set(a.dt);
     for (int c = 0; c < 4; ++c) {
       const int j = c & 1;  // x mode 0, x mode 1, y mode 0, y mode 1
-      const V qs = V::load(f[c]) * V::load(m.inv_w2[j] + lane0), dq = V::load(q[c]) - qs, vc = V::load(v[c]);
+      const V qs = V::load(out.f[c] + lane0) * V::load(m.inv_w2[j] + lane0);
+      const V dq = V::load(S.q[c] + lane0) - qs, vc = V::load(S.v[c] + lane0);
       const V qn = qs + V::load(m.a11[j] + lane0) * dq + V::load(m.a12[j] + lane0) * vc;
       const V vn = V::load(m.a21[j] + lane0) * dq + V::load(m.a22[j] + lane0) * vc;
-      qn.store(q[c]);
-      (vn / (one + V::load(ca[j]) * dt)).store(v[c]);
-    }
-    for (int l = 0; l < W; ++l) {
-      const int32_t b = g.branch[lane0 + l];
-      if (b < 0) continue;
-      for (int c = 0; c < 4; ++c) a.state[8 * b + c] = q[c][l], a.state[8 * b + 4 + c] = v[c][l];
+      qn.store(S.q[c] + lane0);
+      (vn / (one + V::load(out.ca[j] + lane0) * dt)).store(S.v[c] + lane0);
     }
   }
-  const V q0 = V::load(q[0]), q1 = V::load(q[1]), q2 = V::load(q[2]), q3 = V::load(q[3]);
-  const V v0 = V::load(v[0]), v1 = V::load(v[1]), v2 = V::load(v[2]), v3 = V::load(v[3]);
+  const V q0 = V::load(S.q[0] + lane0), q1 = V::load(S.q[1] + lane0), q2 = V::load(S.q[2] + lane0),
+          q3 = V::load(S.q[3] + lane0);
+  const V v0 = V::load(S.v[0] + lane0), v1 = V::load(S.v[1] + lane0), v2 = V::load(S.v[2] + lane0),
+          v3 = V::load(S.v[3] + lane0);
   V3<V> pex, pey, pez;
   axes(rp, pex, pey, pez);  // the parent's frame: the directions this branch bends in
 
   const V maxb = V::set(a.max_bend), maxb2 = V::set(a.max_bend * a.max_bend), inv_ur = V::set(a.inv_ur);
-  const V one = V::set(1.0f), two = V::set(2.0f), zero = V::zero();
+  const V two = V::set(2.0f);
   const V c8 = V::set(1.0f / 8.0f), c384 = V::set(1.0f / 384.0f), half = V::set(0.5f), c48 = V::set(1.0f / 48.0f),
           c3840 = V::set(1.0f / 3840.0f);
   V f0 = zero, f1 = zero, f2 = zero, f3 = zero, ca0 = zero, ca1 = zero, csum = zero;
@@ -130,22 +122,65 @@ void beam_pose_group(const BeamKernelArgs& a, int32_t gi, int lane0) {
     const V3<V> r = mid - origin;
     m0 = m0 + F * r.x, m1 = m1 + F * r.y, m2 = m2 + F * r.z;
   }
-  alignas(32) float out[28][W];
-  const V* const vals[28] = {&f0,    &f1,    &f2,    &f3,    &ca0,   &ca1,   &csum,  &total.x, &total.y, &total.z,
-                             &pex.x, &pex.y, &pex.z, &pey.x, &pey.y, &pey.z, &pez.x, &pez.y,   &pez.z,   &m0.x,
-                             &m0.y,  &m0.z,  &m1.x,  &m1.y,  &m1.z,  &m2.x,  &m2.y,  &m2.z};
-  for (int j = 0; j < 28; ++j) vals[j]->store(out[j]);
+  for (int c = 0; c < 4; ++c) (c == 0 ? f0 : c == 1 ? f1 : c == 2 ? f2 : f3).store(out.f[c] + lane0);
+  ca0.store(out.ca[0] + lane0), ca1.store(out.ca[1] + lane0), csum.store(out.csum + lane0);
+  const V* const vec3s[5][3] = {{&total.x, &total.y, &total.z}, {&pex.x, &pex.y, &pex.z}, {&pey.x, &pey.y, &pey.z},
+                                {&pez.x, &pez.y, &pez.z}, {&m0.x, &m0.y, &m0.z}};
+  float (*const dst[5])[kLanes] = {out.total, out.ex, out.ey, out.ez, out.moment};
+  for (int k = 0; k < 5; ++k)
+    for (int c = 0; c < 3; ++c) vec3s[k][c]->store(dst[k][c] + lane0);
+  m1.x.store(out.moment[3] + lane0), m1.y.store(out.moment[4] + lane0), m1.z.store(out.moment[5] + lane0);
+  m2.x.store(out.moment[6] + lane0), m2.y.store(out.moment[7] + lane0), m2.z.store(out.moment[8] + lane0);
+}
+
+/// Lanes [lane0, lane0 + V::width) of group gi: each child's force, moment and damping
+/// passed to its parent (docs/physics.md "The beam solver"). The shares are computed in lanes,
+/// then added lane by lane in lane order, so the sums do not depend on the lane width.
+template <class V>
+void beam_gather_group(const BeamGatherArgs& a, int32_t gi, int lane0) {
+  constexpr int W = V::width;
+  using I = typename V::Int;
+  const BeamLaneAttach& at = a.attach[gi];
+  const BeamLaneLoads& C = a.loads[gi];
+  auto load3 = [&](const float (&f)[3][kLanes]) {
+    return V3<V>{V::load(f[0] + lane0), V::load(f[1] + lane0), V::load(f[2] + lane0)};
+  };
+  const V3<V> total = load3(C.total), ex = load3(C.ex), ey = load3(C.ey), ez = load3(C.ez);
+  V3<V> col[3];
+  for (int c = 0; c < 3; ++c)
+    col[c] = {V::load(C.moment[3 * c] + lane0), V::load(C.moment[3 * c + 1] + lane0), V::load(C.moment[3 * c + 2] + lane0)};
+  // Force and moment about the attach point: f = (F.e) psi(s_c) + (e^T T a) psi'(s_c).
+  const V Fx = dot(total, ex), Fy = dot(total, ey);
+  const V3<V> Ta = col[0] * ez.x + col[1] * ez.y + col[2] * ez.z;  // sum F (r.a)
+  const V Mx = dot(ex, Ta), My = dot(ey, Ta);
+  const V p0 = V::load(at.phi_att[0] + lane0), p1 = V::load(at.phi_att[1] + lane0);
+  const V s0 = V::load(at.slope_att[0] + lane0), s1 = V::load(at.slope_att[1] + lane0);
+  alignas(64) float share[19][W];
+  (Fx * p0 + Mx * s0).store(share[0]), (Fx * p1 + Mx * s1).store(share[1]);
+  (Fy * p0 + My * s0).store(share[2]), (Fy * p1 + My * s1).store(share[3]);
+  // The child's moment moved to the parent's base: T_c + F_c (P_c - P_p)^T.
+  const I f3 = I::load(at.first_seg + lane0) * I::set(3), pf3 = I::load(at.parent_first_seg + lane0) * I::set(3);
+  const V d[3] = {gather(a.base, f3) - gather(a.base, pf3), gather(a.base + 1, f3) - gather(a.base + 1, pf3),
+                  gather(a.base + 2, f3) - gather(a.base + 2, pf3)};
+  for (int c = 0; c < 3; ++c) {
+    (col[c].x + total.x * d[c]).store(share[4 + 3 * c]);
+    (col[c].y + total.y * d[c]).store(share[5 + 3 * c]);
+    (col[c].z + total.z * d[c]).store(share[6 + 3 * c]);
+  }
+  total.x.store(share[13]), total.y.store(share[14]), total.z.store(share[15]);
+  // The child's drag also resists the parent's motion (its attach point moves with psi(s_c)):
+  // implicit damping on the parent's modes.
+  const V cs = V::load(C.csum + lane0);
+  (cs * p0 * p0).store(share[16]), (cs * p1 * p1).store(share[17]), cs.store(share[18]);
   for (int l = 0; l < W; ++l) {
-    const int32_t b = g.branch[lane0 + l];
-    if (b < 0) continue;
-    BeamBranchLoad& o = a.loads[b];
-    for (int j = 0; j < 4; ++j) o.f[j] = out[j][l];
-    o.ca[0] = out[4][l], o.ca[1] = out[5][l], o.csum = out[6][l];
-    for (int j = 0; j < 3; ++j) {
-      o.total[j] = out[7 + j][l];
-      o.ex[j] = out[10 + j][l], o.ey[j] = out[13 + j][l], o.ez[j] = out[16 + j][l];
-    }
-    for (int j = 0; j < 9; ++j) o.moment[j] = out[19 + j][l];
+    const int32_t ps = at.parent_slot[lane0 + l];
+    if (ps < 0) continue;
+    BeamLaneLoads& P = a.loads[ps / kLanes];
+    const int pl = ps % kLanes;
+    for (int c = 0; c < 4; ++c) P.f[c][pl] += share[c][l];
+    for (int c = 0; c < 9; ++c) P.moment[c][pl] += share[4 + c][l];
+    for (int c = 0; c < 3; ++c) P.total[c][pl] += share[13 + c][l];
+    P.ca[0][pl] += share[16][l], P.ca[1][pl] += share[17][l], P.csum[pl] += share[18][l];
   }
 }
 

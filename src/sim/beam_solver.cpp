@@ -387,11 +387,10 @@ BeamModel::BeamModel(const Tree& tree, const WoodParams& wood, const SimParams& 
 void BeamModel::build_lane_groups(const Skeleton& sk) {
   const size_t nb = branches_.size();
   std::vector<int32_t> depth(nb, 0);
-  parent_segment_.resize(nb);
+  slot_.assign(nb, -1);
   int32_t max_depth = 0;
   for (size_t b = 0; b < nb; ++b) {
     TREESWAY_CHECK(branches_[b].count > 0, "a branch without segments");
-    parent_segment_[b] = branches_[b].parent_segment;
     if (b == 0) continue;
     const int32_t p = sk.branches[b].parent_branch;
     TREESWAY_CHECK(p >= 0 && size_t(p) < b, "branches must come after their parents");
@@ -402,6 +401,7 @@ void BeamModel::build_lane_groups(const Skeleton& sk) {
   for (size_t b = 0; b < nb; ++b) by_level[size_t(depth[b])].push_back(int32_t(b));
   lane_steps_.clear();
   lane_groups_.clear();
+  lane_attach_.clear();
   level_groups_.clear();
   for (auto& level : by_level) {
     // Longest first, so that the branches sharing a group are of similar length and few lanes
@@ -413,7 +413,13 @@ void BeamModel::build_lane_groups(const Skeleton& sk) {
       BeamLaneGroup g;
       g.first_step = int32_t(lane_steps_.size());
       g.steps = branches_[size_t(level[i])].count;
-      for (int l = 0; l < kLanes && i + size_t(l) < level.size(); ++l) g.branch[l] = level[i + size_t(l)];
+      for (int l = 0; l < kLanes && i + size_t(l) < level.size(); ++l) {
+        const int32_t b = level[i + size_t(l)];
+        g.branch[l] = b;
+        slot_[size_t(b)] = int32_t(lane_groups_.size()) * kLanes + l;
+        if (branches_[size_t(b)].parent_segment >= 0)
+          g.parent_seg[l] = branches_[size_t(b)].parent_segment, g.has_parent[l] = 1.0f;
+      }
       for (int32_t k = 0; k < g.steps; ++k) {
         BeamLaneStep st{};
         for (int l = 0; l < kLanes; ++l) {
@@ -435,7 +441,20 @@ void BeamModel::build_lane_groups(const Skeleton& sk) {
         }
         lane_steps_.push_back(st);
       }
+      BeamLaneAttach at;
+      for (int l = 0; l < kLanes; ++l) {
+        at.phi_att[0][l] = at.phi_att[1][l] = at.slope_att[0][l] = at.slope_att[1][l] = 0.0f;
+        at.parent_slot[l] = -1, at.first_seg[l] = 0, at.parent_first_seg[l] = 0;
+        const int32_t b = g.branch[l];
+        if (b <= 0) continue;  // empty, or the trunk
+        const BeamBranch& br = branches_[size_t(b)];
+        for (int j = 0; j < 2; ++j) at.phi_att[j][l] = br.phi_att[j], at.slope_att[j][l] = br.slope_att[j];
+        at.parent_slot[l] = slot_[size_t(br.parent_branch)];
+        at.first_seg[l] = br.first;
+        at.parent_first_seg[l] = branches_[size_t(br.parent_branch)].first;
+      }
       lane_groups_.push_back(g);
+      lane_attach_.push_back(at);
     }
     level_groups_.emplace_back(g_begin, int32_t(lane_groups_.size()));
   }
@@ -467,13 +486,13 @@ const std::vector<ModeStep>& BeamModel::steps_for(double dt) const {
 size_t BeamModel::bytes() const {
   return segs_.size() * sizeof(BeamSegment) + branches_.size() * sizeof(BeamBranch) + phi_tip_.size() * sizeof(float) +
          steps_.size() * sizeof(ModeStep) + lane_modes_.size() * sizeof(BeamLaneModes) + lane_steps_.size() * sizeof(BeamLaneStep) +
-         lane_groups_.size() * sizeof(BeamLaneGroup) + parent_segment_.size() * sizeof(int32_t);
+         lane_groups_.size() * (sizeof(BeamLaneGroup) + sizeof(BeamLaneAttach)) + slot_.size() * sizeof(int32_t);
 }
 
 BeamSolver::BeamSolver(std::shared_ptr<const BeamModel> model, const Tree& tree) : model_(std::move(model)) {
   TREESWAY_CHECK(model_->segments().size() == tree.skeleton.size(), "model and tree differ");
-  state_.assign(model_->branches().size(), BranchState{});
-  load_.assign(model_->branches().size(), BranchLoad{});
+  state_.assign(model_->lane_groups().size(), BeamLaneState{});
+  load_.assign(model_->lane_groups().size(), BeamLaneLoads{});
   pose_ = Pose::rest(tree);
   lattice_.setup(model_->box_lo(), model_->box_hi(), model_->lattice_n());
 }
@@ -504,12 +523,10 @@ void BeamSolver::pose_and_loads(double dt) {
 
 void BeamSolver::pose_groups(int32_t g0, int32_t g1, double dt) {
   static_assert(sizeof(Quat) == 4 * sizeof(float) && sizeof(Vec3) == 3 * sizeof(float), "packed glm types");
-  static_assert(sizeof(BranchState) == 8 * sizeof(float), "q[4], v[4]");
   BeamKernelArgs a;
   a.steps = model_->lane_steps().data();
   a.groups = model_->lane_groups().data();
-  a.parent_segment = model_->parent_segments().data();
-  a.state = &state_.data()->q[0];
+  a.state = state_.data();
   if (dt > 0.0) {
     a.modes = model_->lane_modes().data();
     a.dt = static_cast<float>(dt);
@@ -530,13 +547,21 @@ void BeamSolver::pose_groups(int32_t g0, int32_t g1, double dt) {
 }
 
 namespace {
-Vec3 vec3_of(const float* p) { return Vec3(p[0], p[1], p[2]); }
-Mat3 mat3_of(const float* p) { return Mat3(vec3_of(p), vec3_of(p + 3), vec3_of(p + 6)); }
-void store(const Vec3& v, float* p) { p[0] = v.x, p[1] = v.y, p[2] = v.z; }
-void store(const Mat3& m, float* p) {
-  for (int c = 0; c < 3; ++c) store(m[c], p + 3 * c);
+// Adds to one lane of a group's SoA loads.
+void add_lane3(float (&f)[3][kLanes], int l, const Vec3& v) {
+  for (int c = 0; c < 3; ++c) f[c][l] += v[c];
+}
+void add_lane_mat3(float (&f)[9][kLanes], int l, const Mat3& m) {
+  for (int c = 0; c < 9; ++c) f[c][l] += m[c / 3][c % 3];
 }
 }  // namespace
+
+BranchState BeamSolver::branch_state(size_t b) const {
+  const int32_t s = model_->branch_slots().at(b);
+  const BeamLaneState& S = state_[size_t(s / kLanes)];
+  const int l = s % kLanes;
+  return {{S.q[0][l], S.q[1][l], S.q[2][l], S.q[3][l]}, {S.v[0][l], S.v[1][l], S.v[2][l], S.v[3][l]}};
+}
 
 void BeamSolver::add_external_loads() {
   const BeamSegment* segs = model_->segments().data();
@@ -561,48 +586,39 @@ void BeamSolver::add_external_loads() {
         const float pm = sg.phi[j], p1 = phit[2 * i + j], u = std::clamp(e.at, 0.0f, 1.0f);
         phi[j] = p0 * (2 * u - 1) * (u - 1) + pm * 4 * u * (1 - u) + p1 * u * (2 * u - 1);
       }
-      BranchLoad& ld = load_[b];
+      const int32_t slot = model_->branch_slots()[b];
+      BeamLaneLoads& ld = load_[size_t(slot / kLanes)];
+      const int l = slot % kLanes;
       const float Fx = glm::dot(e.force, ex), Fy = glm::dot(e.force, ey);
-      ld.f[0] += Fx * phi[0];
-      ld.f[1] += Fx * phi[1];
-      ld.f[2] += Fy * phi[0];
-      ld.f[3] += Fy * phi[1];
-      store(vec3_of(ld.total) + e.force, ld.total);
+      ld.f[0][l] += Fx * phi[0];
+      ld.f[1][l] += Fx * phi[1];
+      ld.f[2][l] += Fy * phi[0];
+      ld.f[3][l] += Fy * phi[1];
+      add_lane3(ld.total, l, e.force);
       const Vec3 r = base[i] + (rot[i] * Vec3(0, 0, 1)) * (2.0f * sg.half_len * std::clamp(e.at, 0.0f, 1.0f)) -
                      base[br.first];
-      store(mat3_of(ld.moment) + glm::outerProduct(e.force, r), ld.moment);
+      add_lane_mat3(ld.moment, l, glm::outerProduct(e.force, r));
     }
   }
 }
 
 void BeamSolver::gather_children() {
-  // Children before parents: a branch's total load acts on its parent at the attach point,
-  // so moments accumulate from the tips to the root.
-  const auto& brs = model_->branches();
-  for (size_t b = brs.size(); b-- > 1;) {
-    const BeamBranch& br = brs[b];
-    const BranchLoad& c = load_[b];
-    BranchLoad& p = load_[br.parent_branch];
-    const Vec3 total = vec3_of(c.total), ex = vec3_of(c.ex), ey = vec3_of(c.ey), ez = vec3_of(c.ez);
-    const Mat3 moment = mat3_of(c.moment);
-    // Force and moment about the attach point: f = (F.e) psi(s_c) + (e^T T a) psi'(s_c).
-    const float Fx = glm::dot(total, ex), Fy = glm::dot(total, ey);
-    const Vec3 Ta = moment * ez;  // sum F (r.a)
-    const float Mx = glm::dot(ex, Ta), My = glm::dot(ey, Ta);
-    p.f[0] += Fx * br.phi_att[0] + Mx * br.slope_att[0];
-    p.f[1] += Fx * br.phi_att[1] + Mx * br.slope_att[1];
-    p.f[2] += Fy * br.phi_att[0] + My * br.slope_att[0];
-    p.f[3] += Fy * br.phi_att[1] + My * br.slope_att[1];
-    // Move the child's moment to the parent's base: T_p += T_c + F_c (P_c - P_p)^T.
-    const Vec3 d = pose_.base[br.first] - pose_.base[brs[br.parent_branch].first];
-    store(mat3_of(p.moment) + moment + glm::outerProduct(total, d), p.moment);
-    store(vec3_of(p.total) + total, p.total);
-    // The child's drag also resists the parent's motion (its attach point moves with psi(s_c)):
-    // implicit damping on the parent's modes, never an explicit, lagged drag force (which
-    // grows with the speed and blows up once c dt / m > 2).
-    p.ca[0] += c.csum * br.phi_att[0] * br.phi_att[0];
-    p.ca[1] += c.csum * br.phi_att[1] * br.phi_att[1];
-    p.csum += c.csum;
+  // Deepest level first: a branch's total load acts on its parent at the attach point, so
+  // moments accumulate from the tips to the root. Within a level in lane order (fixed by the
+  // model), so the sums are the same on every run, at any thread count and lane width.
+  BeamGatherArgs a;
+  a.attach = model_->lane_attach().data();
+  a.loads = load_.data();
+  a.base = &pose_.base.data()->x;
+  const SimdLevel simd = simd_level();
+  const auto& levels = model_->level_groups();
+  for (size_t lv = levels.size(); lv-- > 1;) {
+    const int32_t g0 = levels[lv].first, g1 = levels[lv].second;
+    switch (simd) {
+      case SimdLevel::Avx512: beam_gather_groups_avx512(a, g0, g1); break;
+      case SimdLevel::Avx2: beam_gather_groups_avx2(a, g0, g1); break;
+      case SimdLevel::Portable: beam_gather_groups_scalar(a, g0, g1); break;
+    }
   }
 }
 
@@ -624,22 +640,28 @@ void BeamSolver::step(double t, double dt, const WindSampler& wind) {
 
 void BeamSolver::solve_static(double t, const WindSampler& wind, int iterations) {
   const auto& brs = model_->branches();
+  const auto& slots = model_->branch_slots();
   wind(t, lattice_);
   for (int it = 0; it < iterations; ++it) {
     pose_and_loads();
-    for (size_t b = 0; b < state_.size(); ++b)
+    for (size_t b = 0; b < brs.size(); ++b) {
+      const int32_t s = slots[b];
+      BeamLaneState& S = state_[size_t(s / kLanes)];
+      const BeamLaneLoads& L = load_[size_t(s / kLanes)];
+      const int l = s % kLanes;
       for (int k = 0; k < 4; ++k) {
         const double w = brs[b].omega[k & 1];
-        state_[b].q[k] = static_cast<float>(load_[b].f[k] / (w * w));
-        state_[b].v[k] = 0.0f;
+        S.q[k][l] = static_cast<float>(L.f[k][l] / (w * w));
+        S.v[k][l] = 0.0f;
       }
+    }
   }
   pose_and_loads();
   loads_valid_ = false;
 }
 
 size_t BeamSolver::bytes() const {
-  return state_.size() * (sizeof(BranchState) + sizeof(BranchLoad)) +
+  return state_.size() * (sizeof(BeamLaneState) + sizeof(BeamLaneLoads)) +
          pose_.rotation.size() * (sizeof(Quat) + sizeof(Vec3)) + lattice_.v.size() * 2 * sizeof(Vec3);
 }
 

@@ -73,10 +73,11 @@ class BeamModel {
   /// kLanes branches of similar length, which the kernel poses side by side.
   const std::vector<BeamLaneStep>& lane_steps() const { return lane_steps_; }
   const std::vector<BeamLaneGroup>& lane_groups() const { return lane_groups_; }
+  const std::vector<BeamLaneAttach>& lane_attach() const { return lane_attach_; }
   /// Group index ranges [first, second), one per level, root level first.
   const std::vector<std::pair<int32_t, int32_t>>& level_groups() const { return level_groups_; }
-  /// Per branch: the segment it grows from (-1 for the trunk).
-  const std::vector<int32_t>& parent_segments() const { return parent_segment_; }
+  /// Per branch: its lane, group * kLanes + lane.
+  const std::vector<int32_t>& branch_slots() const { return slot_; }
   /// The transitions for dt (2 per branch), computed once per dt; thread-safe.
   const std::vector<ModeStep>& steps_for(double dt) const;
   /// The same transitions per lane group (valid after steps_for(dt) for the same dt).
@@ -94,8 +95,9 @@ class BeamModel {
   float inv_ur_ = 0.0f;
   std::vector<BeamLaneStep> lane_steps_;
   std::vector<BeamLaneGroup> lane_groups_;
+  std::vector<BeamLaneAttach> lane_attach_;
   std::vector<std::pair<int32_t, int32_t>> level_groups_;
-  std::vector<int32_t> parent_segment_;
+  std::vector<int32_t> slot_;
   void build_lane_groups(const Skeleton& sk);
   mutable std::mutex mutex_;
   mutable std::atomic<double> steps_dt_{-1.0};
@@ -103,14 +105,11 @@ class BeamModel {
   mutable std::vector<BeamLaneModes> lane_modes_;
 };
 
-/// Per-branch hot state: 4 modal coordinates (x mode 0, x mode 1, y mode 0, y mode 1).
+/// One branch's modal state: 4 modal coordinates (x mode 0, x mode 1, y mode 0, y mode 1).
 struct BranchState {
   float q[4];
   float v[4];
 };
-
-/// Per-branch loads gathered each step (scratch), written by the lane kernel.
-using BranchLoad = BeamBranchLoad;
 
 class BeamSolver final : public TreeSolver {
  public:
@@ -123,7 +122,10 @@ class BeamSolver final : public TreeSolver {
   const WindLattice& lattice() const override { return lattice_; }
   double trunk_frequency_hz() const override;
 
-  const std::vector<BranchState>& state() const { return state_; }
+  /// Branch b's modal state (stored per lane group, BeamLaneState).
+  BranchState branch_state(size_t b) const;
+  size_t branch_count() const { return model_->branches().size(); }
+  const std::vector<BeamLaneState>& lane_state() const { return state_; }
   /// Static equilibrium under the current external loads and wind held at time t (no time
   /// stepping): solves K q = f for every mode, iterating the pose-dependent loads `iterations`
   /// times. The same load and pose code as step().
@@ -141,8 +143,8 @@ class BeamSolver final : public TreeSolver {
   void gather_children();
 
   std::shared_ptr<const BeamModel> model_;
-  std::vector<BranchState> state_;
-  std::vector<BranchLoad> load_;
+  std::vector<BeamLaneState> state_;  ///< per lane group
+  std::vector<BeamLaneLoads> load_;   ///< per lane group, scratch
   std::vector<ExternalLoad> external_;
   Pose pose_;
   WindLattice lattice_;

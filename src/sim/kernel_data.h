@@ -29,12 +29,21 @@ static_assert(sizeof(BeamLaneStep) == 15 * 4 * kLanes, "no hidden padding");
 
 /// Up to kLanes branches of one level (no branch is the ancestor of another), similar in length.
 struct BeamLaneGroup {
-  int32_t first_step = 0;  ///< index of its first BeamLaneStep
-  int32_t steps = 0;       ///< its longest branch's segment count
-  int32_t branch[kLanes];  ///< -1: empty lane
+  int32_t first_step = 0;      ///< index of its first BeamLaneStep
+  int32_t steps = 0;           ///< its longest branch's segment count
+  int32_t branch[kLanes];      ///< -1: empty lane
+  int32_t parent_seg[kLanes];  ///< the segment each branch grows from (0 where it has none)
+  float has_parent[kLanes];    ///< 1 where it has one, else 0 (the trunk, empty lanes)
   BeamLaneGroup() {
-    for (int32_t& b : branch) b = -1;
+    for (int l = 0; l < kLanes; ++l) branch[l] = -1, parent_seg[l] = 0, has_parent[l] = 0.0f;
   }
+};
+
+/// A lane group's modal state: per branch 4 modal coordinates (x mode 0, x mode 1, y mode 0,
+/// y mode 1) and their rates. Empty lanes stay zero.
+struct alignas(64) BeamLaneState {
+  float q[4][kLanes];
+  float v[4][kLanes];
 };
 
 /// The modal step of a lane group's branches for one dt (BeamModel::steps_for): the exact
@@ -45,14 +54,31 @@ struct alignas(32) BeamLaneModes {
   float inv_w2[2][kLanes];  ///< 1 / omega^2: static response per unit modal force
 };
 
-/// What the pose pass gathers per branch (plain floats; read by BeamSolver::gather_children).
-struct BeamBranchLoad {
-  float f[4];       ///< generalised forces (x mode 0, x mode 1, y mode 0, y mode 1)
-  float ca[2];      ///< aerodynamic damping per mode (implicit), 1/s
-  float csum;       ///< sum of the linearised drag coefficients of the branch and its descendants, kg/s
-  float total[3];   ///< force of this branch and its descendants, N
-  float ex[3], ey[3], ez[3];  ///< parent's frame at the attach point (bending directions, axis)
-  float moment[9];  ///< column-major: column c = sum F r_c (r from the branch base), N m
+/// What the pose pass gathers per branch of a lane group (read by BeamSolver::gather_children,
+/// which adds each child's share to its parent's lane).
+struct alignas(64) BeamLaneLoads {
+  float f[4][kLanes];      ///< generalised forces (x mode 0, x mode 1, y mode 0, y mode 1)
+  float ca[2][kLanes];     ///< aerodynamic damping per mode (implicit), 1/s
+  float csum[kLanes];      ///< sum of the linearised drag coefficients of the branch and its descendants, kg/s
+  float total[3][kLanes];  ///< force of this branch and its descendants, N
+  float ex[3][kLanes], ey[3][kLanes], ez[3][kLanes];  ///< parent's frame at the attach point
+  float moment[9][kLanes];  ///< column-major 3x3: column c = sum F r_c (r from the branch base), N m
+};
+
+/// How each branch of a lane group hangs on its parent (sim/beam_kernel.h beam_gather_group).
+/// The trunk and empty lanes: parent_slot -1, everything else 0.
+struct alignas(64) BeamLaneAttach {
+  float phi_att[2][kLanes];        ///< parent's mode shapes at the attach point
+  float slope_att[2][kLanes];      ///< and their slopes there (the child's moment arm)
+  int32_t parent_slot[kLanes];     ///< parent's lane: group * kLanes + lane
+  int32_t first_seg[kLanes];       ///< the branch's first segment
+  int32_t parent_first_seg[kLanes];  ///< the parent branch's first segment
+};
+
+struct BeamGatherArgs {
+  const BeamLaneAttach* attach = nullptr;
+  BeamLaneLoads* loads = nullptr;  ///< per group: children read, parents accumulate
+  const float* base = nullptr;     ///< pose: 3 floats per segment
 };
 
 /// The wind lattice as the kernels see it: n^3 velocities, xyz interleaved, x fastest.
@@ -66,8 +92,7 @@ struct LatticeView {
 struct BeamKernelArgs {
   const BeamLaneStep* steps = nullptr;
   const BeamLaneGroup* groups = nullptr;
-  const int32_t* parent_segment = nullptr;  ///< per branch, -1 for the trunk
-  float* state = nullptr;                   ///< per branch: q[4], v[4]
+  BeamLaneState* state = nullptr;  ///< per group
   /// When set: first advance each lane's modal state over dt with the loads the previous pass
   /// left in `loads` (BeamSolver::step), then pose. Null: pose from the state as it is.
   const BeamLaneModes* modes = nullptr;
@@ -77,7 +102,7 @@ struct BeamKernelArgs {
   float inv_ur = 0.0f;    ///< 1 / leaf reconfiguration speed, s/m
   float* rot = nullptr;   ///< pose: 4 floats per segment (x, y, z, w)
   float* base = nullptr;  ///< pose: 3 floats per segment
-  BeamBranchLoad* loads = nullptr;
+  BeamLaneLoads* loads = nullptr;  ///< per group
 };
 
 /// kLanes consecutive leaves, structure-of-arrays (sim/leaf_kernel.h). The last block of a tree
@@ -118,6 +143,11 @@ struct LeafKernelArgs {
 void beam_pose_groups_scalar(const BeamKernelArgs& a, int32_t g0, int32_t g1);
 void beam_pose_groups_avx2(const BeamKernelArgs& a, int32_t g0, int32_t g1);
 void beam_pose_groups_avx512(const BeamKernelArgs& a, int32_t g0, int32_t g1);
+
+/// Adds the loads of lane groups [g0, g1) (one level) to their parents' lanes, in lane order.
+void beam_gather_groups_scalar(const BeamGatherArgs& a, int32_t g0, int32_t g1);
+void beam_gather_groups_avx2(const BeamGatherArgs& a, int32_t g0, int32_t g1);
+void beam_gather_groups_avx512(const BeamGatherArgs& a, int32_t g0, int32_t g1);
 
 /// Advances the leaves of blocks [k0, k1), all lanes; the portable one does lanes
 /// [lane0, lane1) of one block (for ranges that do not start or end on a block).

@@ -19,6 +19,11 @@ void beam_pose_groups_avx2(const BeamKernelArgs& a, int32_t g0, int32_t g1) {
     for (int l = 0; l < kLanes; l += lanes::F8::width) lanes::beam_pose_group<lanes::F8>(a, g, l);
 }
 
+void beam_gather_groups_avx2(const BeamGatherArgs& a, int32_t g0, int32_t g1) {
+  for (int32_t g = g0; g < g1; ++g)
+    for (int l = 0; l < kLanes; l += lanes::F8::width) lanes::beam_gather_group<lanes::F8>(a, g, l);
+}
+
 void leaf_step_blocks_avx2(const LeafKernelArgs& a, int64_t k0, int64_t k1) {
   for (int64_t k = k0; k < k1; ++k)
     for (int l = 0; l < kLanes; l += lanes::F8::width) lanes::leaf_step_lanes<lanes::F8>(a, k, l, kLanes);
@@ -37,6 +42,7 @@ extern const bool kAvx2KernelsBuilt = false;
 // Not built for AVX2 (another architecture): never called, simd_level() says so.
 void beam_pose_groups_avx2(const BeamKernelArgs&, int32_t, int32_t) { std::abort(); }
 void leaf_step_blocks_avx2(const LeafKernelArgs&, int64_t, int64_t) { std::abort(); }
+void beam_gather_groups_avx2(const BeamGatherArgs&, int32_t, int32_t) { std::abort(); }
 
 }  // namespace treesway::sim
 

@@ -21,6 +21,11 @@ void beam_pose_groups_scalar(const BeamKernelArgs& a, int32_t g0, int32_t g1) {
     for (int l = 0; l < kLanes; ++l) lanes::beam_pose_group<lanes::F1>(a, g, l);
 }
 
+void beam_gather_groups_scalar(const BeamGatherArgs& a, int32_t g0, int32_t g1) {
+  for (int32_t g = g0; g < g1; ++g)
+    for (int l = 0; l < kLanes; ++l) lanes::beam_gather_group<lanes::F1>(a, g, l);
+}
+
 void leaf_step_lanes_scalar(const LeafKernelArgs& a, int64_t block, int lane0, int lane1) {
   for (int l = lane0; l < lane1; ++l) lanes::leaf_step_lanes<lanes::F1>(a, block, l, l + 1);
 }

@@ -35,6 +35,8 @@ struct BenchOptions {
   int threads = 2;
   bool render = true;
   std::string preset = kDefaultPreset;
+  std::vector<std::string> only;  // parts to run; empty = all
+  bool wants(const char* part) const { return only.empty() || std::find(only.begin(), only.end(), part) != only.end(); }
 };
 
 // Best time per call of `fn` (s) over repetitions until `budget` seconds are spent.
@@ -113,7 +115,7 @@ void bench_wind(const BenchOptions& o) {
 }
 
 void bench_sim(const BenchOptions& o) {
-  std::printf("\nSway simulation (%s, wind included)\n", o.preset.c_str());
+  std::printf("\nSway simulation (%s, wind included; kernels: %s)\n", o.preset.c_str(), sway_kernel_isa());
   for (SolverKind solver : {SolverKind::Beam, SolverKind::Paper}) {
     for (int threads : {1, o.threads}) {
       SceneDesc desc = scene_from_preset(o.preset, 1);
@@ -121,33 +123,53 @@ void bench_sim(const BenchOptions& o) {
       Scene scene(desc);
       const double segs = static_cast<double>(scene.tree(0).skeleton.size());
       const double t = best_time(o.seconds, [&] {
-        for (int k = 0; k < 10; ++k) scene.step(1.0 / 60.0, threads);
-      }) / 10.0;
+        for (int k = 0; k < 12; ++k) scene.step(1.0 / 60.0, threads);  // two wind refresh periods
+      }) / 12.0;
       char note[96];
       std::snprintf(note, sizeof note, "%.0f segments, %zu leaves, %.3f ms/step", segs, scene.tree(0).leaves.count(),
                     t * 1e3);
-      row(std::string(solver == SolverKind::Beam ? "beam" : "paper") + ", " + std::to_string(threads) + " thread(s)",
+      row(std::string(solver == SolverKind::Beam ? "beam, one tree with leaves, " : "paper, one tree with leaves, ") +
+              std::to_string(threads) + " thread(s)",
           si(segs / t) + "segment-steps/s", note);
     }
   }
-  // A forest: many trees, parallel over trees.
+  // A forest of 100 trees, parallel over trees: the sway solver alone (leaves riding on their
+  // segments), then with the leaves' flutter, whose count is about three times the segments'.
   SceneDesc forest;
   const SceneDesc one = scene_from_preset(o.preset, 1);
   forest.wind = one.wind;
   forest.sim = one.sim;
-  for (int i = 0; i < 25; ++i) {
+  for (int i = 0; i < 100; ++i) {
     SceneTreeDesc t = one.trees[0];
     t.seed = static_cast<uint64_t>(i % 5 + 1);
-    t.position = Vec3(static_cast<float>(i % 5) * 8.0f, static_cast<float>(i / 5) * 8.0f, 0.0f);
+    t.position = Vec3(static_cast<float>(i % 10) * 8.0f, static_cast<float>(i / 10) * 8.0f, 0.0f);
     forest.trees.push_back(t);
   }
-  Scene scene(forest);
-  double segs = 0.0;
-  for (size_t i = 0; i < scene.tree_count(); ++i) segs += static_cast<double>(scene.tree(i).skeleton.size());
-  const double t = best_time(o.seconds, [&] { scene.step(1.0 / 60.0, o.threads); });
-  char note[96];
-  std::snprintf(note, sizeof note, "%.0f segments, %.3f ms/step", segs, t * 1e3);
-  row("beam, forest of 25 trees, " + std::to_string(o.threads) + " threads", si(segs / t) + "segment-steps/s", note);
+  for (bool leaves : {false, true}) {
+    forest.sim.leaf_dynamics = leaves;
+    Scene scene(forest);
+    double segs = 0.0, nl = 0.0;
+    for (size_t i = 0; i < scene.tree_count(); ++i) {
+      segs += static_cast<double>(scene.tree(i).skeleton.size());
+      nl += static_cast<double>(scene.tree(i).leaves.count());
+    }
+    for (int threads : {1, o.threads}) {
+      scene.step(1.0 / 60.0, threads);
+      // Six steps of 1/60 s: one period of the wind lattice's refresh (wind_sample_dt 0.1 s),
+      // so every timing includes its share of wind sampling.
+      const double t = best_time(o.seconds, [&] {
+        for (int k = 0; k < 6; ++k) scene.step(1.0 / 60.0, threads);
+      }) / 6.0;
+      char note[128];
+      if (leaves)
+        std::snprintf(note, sizeof note, "%s leaf-steps/s, %.0f segments, %.1f ms/step", si(nl / t).c_str(), segs, t * 1e3);
+      else
+        std::snprintf(note, sizeof note, "%.0f segments, %.1f ms/step", segs, t * 1e3);
+      row(std::string("beam, 100 trees, ") + (leaves ? "with leaves, " : "solver only, ") + std::to_string(threads) +
+              " thread(s)",
+          si(segs / t) + "segment-steps/s", note);
+    }
+  }
 }
 
 void bench_export(const BenchOptions& o) {
@@ -214,15 +236,18 @@ const RegisterCommand reg(90, [](CLI::App& root) {
       ->check(CLI::Range(1, 256))->capture_default_str();
   cmd->add_option("--preset", opts->preset, "Species used for simulation, export and rendering")->capture_default_str();
   cmd->add_flag("!--no-render", opts->render, "Skip the rendering rows");
+  cmd->add_option("--only", opts->only, "Run only these parts (comma-separated)")
+      ->delimiter(',')
+      ->check(CLI::IsMember({"generation", "wind", "sim", "export", "render"}));
   cmd->callback([opts] {
     (void)load_preset(opts->preset);  // unknown preset -> InputError before any timing
     std::printf("treesway bench on %s, %ld hardware threads\n", cpu_model().c_str(), sysconf(_SC_NPROCESSORS_ONLN));
-    bench_generation(*opts);
-    bench_wind(*opts);
-    bench_sim(*opts);
-    bench_export(*opts);
+    if (opts->wants("generation")) bench_generation(*opts);
+    if (opts->wants("wind")) bench_wind(*opts);
+    if (opts->wants("sim")) bench_sim(*opts);
+    if (opts->wants("export")) bench_export(*opts);
 #ifdef TREESWAY_HAVE_RENDER
-    if (opts->render) bench_render(*opts);
+    if (opts->render && opts->wants("render")) bench_render(*opts);
 #endif
   });
 });

@@ -14,6 +14,7 @@
 
 #include "io/config.h"
 #include "sim/beam_solver.h"
+#include "sim/kernel_data.h"
 #include "sim/leaves.h"
 #include "sim/paper_solver.h"
 #include "treesway/core/error.h"
@@ -168,6 +169,8 @@ SceneDesc scene_from_preset(const std::string& preset, uint64_t seed) {
   d.source = "preset:" + preset;
   return d;
 }
+
+const char* sway_kernel_isa() { return sim::simd_level_name(sim::simd_level()); }
 
 // ---------------------------------------------------------------------------------------
 

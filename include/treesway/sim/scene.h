@@ -41,6 +41,11 @@ SceneDesc load_scene_file(const std::string& path, const Limits& limits = {});
 /// A one-tree scene of a preset species in default wind.
 SceneDesc scene_from_preset(const std::string& preset, uint64_t seed = 1);
 
+/// The instruction set the sway kernels use on this machine: "avx512", "avx2" or "portable"
+/// (chosen by CPUID; TREESWAY_SIMD=portable or avx2 in the environment lowers it). All three
+/// give bit-identical motion; they differ only in speed.
+const char* sway_kernel_isa();
+
 class Scene {
  public:
   explicit Scene(const SceneDesc& desc, const Limits& limits = {});

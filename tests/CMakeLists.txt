@@ -20,9 +20,15 @@ foreach(src ${CPU_TESTS})
   if(name MATCHES "soak")
     set(labels "cpu;slow")  # long-run tests; the sanitizer build runs them shortened
     set(timeout 2400)
+  elseif(name STREQUAL "parallel_test")
+    set(timeout 120)  # a lost wakeup in the thread pool hangs; fail in 2 minutes instead of 15
   endif()
-  gtest_discover_tests(${name} PROPERTIES ENVIRONMENT "${TREESWAY_TEST_ENV}" LABELS "${labels}" TIMEOUT ${timeout}
-                       DISCOVERY_TIMEOUT 60)
+  # One variable only: gtest_discover_tests writes PROPERTIES out as a flat list, so a two-item
+  # ENVIRONMENT split into ENVIRONMENT TREESWAY_CLI=... plus a bogus property named
+  # "TREESWAY_SOURCE_DIR=..." that swallowed LABELS, and the labels and timeouts below were
+  # never set (ctest -L cpu found no tests). These programs get TREESWAY_SOURCE_DIR compiled in.
+  gtest_discover_tests(${name} PROPERTIES ENVIRONMENT "TREESWAY_CLI=$<TARGET_FILE:treesway_cli>"
+                       LABELS "${labels}" TIMEOUT ${timeout} DISCOVERY_TIMEOUT 60)
 endforeach()
 
 if(TREESWAY_BUILD_RENDER)

@@ -161,7 +161,7 @@ class Pool {
     while (workers_.size() < want) {
       try {
         workers_.emplace_back([this, seen = generation_] { work(seen); });
-      } catch (const std::system_error&) {
+      } catch (...) {  // std::system_error (no more threads) or std::bad_alloc
         return;  // the caller and the existing workers take the blocks instead
       }
     }

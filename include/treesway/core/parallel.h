@@ -41,7 +41,8 @@ void run_blocks(size_t n, size_t chunk, BlockBody body);
 /// fewer than t when the rounding leaves nothing for the last), whatever the machine or load.
 /// The calling thread does the first block. An exception in any block is rethrown here (the
 /// first block's before the second's, and so on); every block runs even when one throws.
-/// Safe to call from several threads at once and from inside a body (nested calls).
+/// Safe to call from several threads at once and from inside a body (nested calls). Blocks
+/// may run one after another on one thread, so a body must never wait for another block.
 template <class Body>
 void parallel_for(size_t n, int threads, Body&& body) {
   const size_t t = std::min<size_t>(static_cast<size_t>(std::max(1, threads)), n);

@@ -18,7 +18,8 @@ foreach(src ${CPU_TESTS})
   set(labels cpu)
   set(timeout 900)
   if(name MATCHES "soak")
-    set(labels "cpu;slow")  # long-run tests; the sanitizer build runs them shortened
+    set(labels slow)  # long-run tests; the sanitizer build runs them shortened. One label: a
+                      # list would split in PROPERTIES like ENVIRONMENT did (see below).
     set(timeout 2400)
   elseif(name STREQUAL "parallel_test")
     set(timeout 120)  # a lost wakeup in the thread pool hangs; fail in 2 minutes instead of 15

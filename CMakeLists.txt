@@ -54,14 +54,14 @@ target_compile_definitions(treesway PRIVATE
   TREESWAY_INSTALLED_PRESET_DIR="${CMAKE_INSTALL_FULL_DATADIR}/treesway/presets")
 set_target_properties(treesway PROPERTIES POSITION_INDEPENDENT_CODE ON)
 # The sway kernels (src/sim/*_kernel.h) run in SIMD lanes: sim/kernels_avx2.cpp and
-# kernels_avx512.cpp alone are built for AVX2 / AVX-512F and chosen at run time by CPUID, the
-# rest stays baseline. No floating-point
-# contraction in the kernels, so the AVX2 and portable builds agree bit for bit (and a user's
-# -march=native with FMA cannot make them differ).
+# kernels_avx512.cpp alone are built for AVX2 + FMA / AVX-512F and chosen at run time by
+# CPUID, the rest stays baseline. Fused multiply-adds only where the kernels ask for them, no
+# contraction elsewhere, so the SIMD and portable builds agree bit for bit (and a user's
+# -march=native cannot make them differ).
 set_source_files_properties(src/sim/kernels_scalar.cpp src/sim/kernels_avx2.cpp src/sim/kernels_avx512.cpp
                             PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
 if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64|amd64")
-  set_property(SOURCE src/sim/kernels_avx2.cpp APPEND PROPERTY COMPILE_OPTIONS -mavx2)
+  set_property(SOURCE src/sim/kernels_avx2.cpp APPEND PROPERTY COMPILE_OPTIONS -mavx2 -mfma)
   set_property(SOURCE src/sim/kernels_avx512.cpp APPEND PROPERTY COMPILE_OPTIONS -mavx512f)
 endif()
 # The presets are compiled into the library (their text, as a generated .cpp), so load_preset

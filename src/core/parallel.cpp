@@ -15,6 +15,7 @@
 #include "treesway/core/parallel.h"
 
 #include <atomic>
+#include <chrono>
 #include <condition_variable>
 #include <cstdint>
 #include <exception>
@@ -28,6 +29,14 @@ namespace {
 
 // True while this thread runs a block; a parallel_for inside the body then runs inline.
 thread_local bool t_in_block = false;
+
+inline void cpu_relax() {
+#if defined(__x86_64__) || defined(__i386__)
+  __builtin_ia32_pause();
+#elif defined(__aarch64__)
+  asm volatile("yield");
+#endif
+}
 
 // Set by the pool's destructor at exit. A plain atomic has no destructor, so it still reads
 // correctly from static destructors that run after the pool's (those then start threads).
@@ -103,6 +112,7 @@ class Pool {
     {
       std::lock_guard lock(m_);
       stop_ = true;
+      stop_flag_.store(true);
     }
     wake_.notify_all();
     for (auto& w : workers_) {
@@ -126,6 +136,7 @@ class Pool {
       std::lock_guard lock(m_);
       job_ = &j;
       ++generation_;
+      posted_.store(generation_, std::memory_order_release);
     }
     if (helpers >= workers_.size()) {
       wake_.notify_all();
@@ -171,6 +182,17 @@ class Pool {
   void work(uint64_t seen) {
     std::unique_lock lock(m_);
     for (;;) {
+      // A sleeping worker takes tens to hundreds of microseconds to wake on a virtual
+      // machine, by which time the caller has taken its block too (the sway solver makes a
+      // few calls of ~0.2 ms per step). So after a job, spin a little before sleeping: the
+      // next call of the same step finds the worker awake. Costs at most kSpin of a core.
+      lock.unlock();
+      const auto until = std::chrono::steady_clock::now() + kSpin;
+      while (posted_.load(std::memory_order_acquire) == seen && !stop_flag_.load(std::memory_order_relaxed)) {
+        for (int i = 0; i < 64; ++i) cpu_relax();
+        if (std::chrono::steady_clock::now() > until) break;
+      }
+      lock.lock();
       wake_.wait(lock, [&] { return stop_ || (job_ != nullptr && generation_ != seen); });
       if (stop_) return;
       seen = generation_;
@@ -191,6 +213,9 @@ class Pool {
   Job* job_ = nullptr;            // the posted job, while its caller has not finished it
   uint64_t generation_ = 0;       // counts posted jobs, so a worker joins each one once
   bool stop_ = false;
+  std::atomic<uint64_t> posted_{0};    // generation_, readable without m_ (the spin)
+  std::atomic<bool> stop_flag_{false};  // stop_, likewise
+  static constexpr std::chrono::microseconds kSpin{200};
 };
 
 Pool& pool() {

@@ -7,6 +7,7 @@
 #pragma once
 
 #include <cstddef>
+#include <cstring>
 
 #include "sim/kernel_data.h"
 #include "sim/lane_math.h"
@@ -40,10 +41,10 @@ void beam_pose_group(const BeamKernelArgs& a, int32_t gi, int lane0) {
       const int j = c & 1;  // x mode 0, x mode 1, y mode 0, y mode 1
       const V qs = V::load(out.f[c] + lane0) * V::load(m.inv_w2[j] + lane0);
       const V dq = V::load(S.q[c] + lane0) - qs, vc = V::load(S.v[c] + lane0);
-      const V qn = qs + V::load(m.a11[j] + lane0) * dq + V::load(m.a12[j] + lane0) * vc;
-      const V vn = V::load(m.a21[j] + lane0) * dq + V::load(m.a22[j] + lane0) * vc;
+      const V qn = fmadd(V::load(m.a12[j] + lane0), vc, fmadd(V::load(m.a11[j] + lane0), dq, qs));
+      const V vn = fmadd(V::load(m.a22[j] + lane0), vc, V::load(m.a21[j] + lane0) * dq);
       qn.store(S.q[c] + lane0);
-      (vn / (one + V::load(out.ca[j] + lane0) * dt)).store(S.v[c] + lane0);
+      (vn / fmadd(V::load(out.ca[j] + lane0), dt, one)).store(S.v[c] + lane0);
     }
   }
   const V q0 = V::load(S.q[0] + lane0), q1 = V::load(S.q[1] + lane0), q2 = V::load(S.q[2] + lane0),
@@ -67,8 +68,8 @@ void beam_pose_group(const BeamKernelArgs& a, int32_t gi, int lane0) {
     const V phi0 = V::load(st->phi[0] + lane0), phi1 = V::load(st->phi[1] + lane0);
     // Bend relative to the predecessor from the modal slope difference at the midpoints,
     // limited to max_bend (maxb2 / a2 < 1 only where the limit applies: no division by 0).
-    V tx = ds0 * q0 + ds1 * q1, ty = ds0 * q2 + ds1 * q3;
-    V a2 = tx * tx + ty * ty;
+    V tx = fmadd(ds1, q1, ds0 * q0), ty = fmadd(ds1, q3, ds0 * q2);
+    V a2 = fmadd(ty, ty, tx * tx);
     const auto over = a2 > maxb2;
     const V sc = select(over, maxb / vsqrt(vmax(a2, maxb2)), one);
     tx *= sc, ty *= sc;
@@ -77,50 +78,50 @@ void beam_pose_group(const BeamKernelArgs& a, int32_t gi, int lane0) {
     // quaternion (cos(a/2), r sin(a/2)/a) by its Taylor series: |a| <= max_bend (< pi/2) keeps
     // the error below 1e-6 at 25 degrees, with no sqrt or normalisation.
     const V a4 = a2 * a2;
-    const V cw = one - a2 * c8 + a4 * c384;
-    const V sh = half - a2 * c48 + a4 * c3840;
+    const V cw = fmadd(a4, c384, fnmadd(a2, c8, one));
+    const V sh = fmadd(a4, c3840, fnmadd(a2, c48, half));
     const V bx = -ty * sh, by = tx * sh;
     // rel * bend with bend = (bx, by, 0, cw): off the serial chain, which is then one product.
     const V rx = V::load(st->rel[0] + lane0), ry = V::load(st->rel[1] + lane0), rz = V::load(st->rel[2] + lane0),
             rw = V::load(st->rel[3] + lane0);
-    const Q4<V> rb{rw * bx + rx * cw - rz * by, rw * by + ry * cw + rz * bx, rz * cw + rx * by - ry * bx,
-                   rw * cw - rx * bx - ry * by};
+    const Q4<V> rb{fnmadd(rz, by, fmadd(rx, cw, rw * bx)), fmadd(rz, bx, fmadd(ry, cw, rw * by)),
+                   fnmadd(ry, bx, fmadd(rx, by, rz * cw)), fnmadd(ry, by, fnmadd(rx, bx, rw * cw))};
     bp = bp + rotate(rp, V3<V>{V::load(st->off[0] + lane0), V::load(st->off[1] + lane0), V::load(st->off[2] + lane0)});
     // Products of unit quaternions stay unit to rounding (~1e-7 per product): no renormalising.
     rp = qmul(rp, rb);
     {
-      alignas(32) float out[7][W];
-      rp.x.store(out[0]), rp.y.store(out[1]), rp.z.store(out[2]), rp.w.store(out[3]);
-      bp.x.store(out[4]), bp.y.store(out[5]), bp.z.store(out[6]);
+      // Lane l's quaternion and base at out + 4 l and at pos + 4 l (x, y, z, w / x, y, z, -),
+      // then one 16-byte and one 12-byte copy per lane instead of seven scalar stores.
+      alignas(64) float quat[4 * W], pos[4 * W];
+      store_interleaved4(quat, rp.x, rp.y, rp.z, rp.w);
+      store_interleaved4(pos, bp.x, bp.y, bp.z, bp.z);
       for (int l = 0; l < W; ++l) {
         const int32_t s = st->seg[lane0 + l];
         if (s < 0) continue;
-        float* r = a.rot + 4 * std::size_t(s);
-        float* p = a.base + 3 * std::size_t(s);
-        r[0] = out[0][l], r[1] = out[1][l], r[2] = out[2][l], r[3] = out[3][l];
-        p[0] = out[4][l], p[1] = out[5][l], p[2] = out[6][l];
+        std::memcpy(a.rot + 4 * std::size_t(s), quat + 4 * l, 4 * sizeof(float));
+        std::memcpy(a.base + 3 * std::size_t(s), pos + 4 * l, 3 * sizeof(float));
       }
     }
     V3<V> ex, ey, ez;
     axes(rp, ex, ey, ez);
-    const V3<V> mid = bp + ez * V::load(st->half_len + lane0);
+    const V3<V> mid = madd(bp, ez, V::load(st->half_len + lane0));
     // Drag on the wind across the (deformed) axis; the branch's own motion enters as implicit
     // damping (the linearised drag), see BeamSolver::step.
     V3<V> w = sample(a.lattice, mid);
-    w = w - ez * dot(w, ez);
+    w = nmadd(w, ez, dot(w, ez));
     const V wm = vsqrt(dot(w, w));
-    const V kd = V::load(st->drag_k + lane0) + V::load(st->leaf_k + lane0) / (one + wm * inv_ur);  // leaves reconfigure
+    const V kd = V::load(st->drag_k + lane0) + V::load(st->leaf_k + lane0) / fmadd(wm, inv_ur, one);  // leaves reconfigure
     const V3<V> F = w * (kd * wm);
     const V Fx = dot(F, ex), Fy = dot(F, ey);
-    f0 += Fx * phi0, f1 += Fx * phi1, f2 += Fy * phi0, f3 += Fy * phi1;
+    f0 = fmadd(Fx, phi0, f0), f1 = fmadd(Fx, phi1, f1), f2 = fmadd(Fy, phi0, f2), f3 = fmadd(Fy, phi1, f3);
     // dF/dv = k (|w| I + w w^T / |w|) ~ 2 k |w| along the wind, plus k |v| so that motion in
     // still air is damped quadratically.
-    const V vx = phi0 * v0 + phi1 * v1, vy = phi0 * v2 + phi1 * v3;
-    const V c = kd * (two * wm + vsqrt(vx * vx + vy * vy));
-    ca0 += c * phi0 * phi0, ca1 += c * phi1 * phi1, csum += c;
+    const V vx = fmadd(phi1, v1, phi0 * v0), vy = fmadd(phi1, v3, phi0 * v2);
+    const V c = kd * fmadd(two, wm, vsqrt(fmadd(vy, vy, vx * vx)));
+    ca0 = fmadd(c * phi0, phi0, ca0), ca1 = fmadd(c * phi1, phi1, ca1), csum += c;
     total = total + F;
     const V3<V> r = mid - origin;
-    m0 = m0 + F * r.x, m1 = m1 + F * r.y, m2 = m2 + F * r.z;
+    m0 = madd(m0, F, r.x), m1 = madd(m1, F, r.y), m2 = madd(m2, F, r.z);
   }
   for (int c = 0; c < 4; ++c) (c == 0 ? f0 : c == 1 ? f1 : c == 2 ? f2 : f3).store(out.f[c] + lane0);
   ca0.store(out.ca[0] + lane0), ca1.store(out.ca[1] + lane0), csum.store(out.csum + lane0);
@@ -151,21 +152,21 @@ void beam_gather_group(const BeamGatherArgs& a, int32_t gi, int lane0) {
     col[c] = {V::load(C.moment[3 * c] + lane0), V::load(C.moment[3 * c + 1] + lane0), V::load(C.moment[3 * c + 2] + lane0)};
   // Force and moment about the attach point: f = (F.e) psi(s_c) + (e^T T a) psi'(s_c).
   const V Fx = dot(total, ex), Fy = dot(total, ey);
-  const V3<V> Ta = col[0] * ez.x + col[1] * ez.y + col[2] * ez.z;  // sum F (r.a)
+  const V3<V> Ta = madd(madd(col[0] * ez.x, col[1], ez.y), col[2], ez.z);  // sum F (r.a)
   const V Mx = dot(ex, Ta), My = dot(ey, Ta);
   const V p0 = V::load(at.phi_att[0] + lane0), p1 = V::load(at.phi_att[1] + lane0);
   const V s0 = V::load(at.slope_att[0] + lane0), s1 = V::load(at.slope_att[1] + lane0);
   alignas(64) float share[19][W];
-  (Fx * p0 + Mx * s0).store(share[0]), (Fx * p1 + Mx * s1).store(share[1]);
-  (Fy * p0 + My * s0).store(share[2]), (Fy * p1 + My * s1).store(share[3]);
+  fmadd(Mx, s0, Fx * p0).store(share[0]), fmadd(Mx, s1, Fx * p1).store(share[1]);
+  fmadd(My, s0, Fy * p0).store(share[2]), fmadd(My, s1, Fy * p1).store(share[3]);
   // The child's moment moved to the parent's base: T_c + F_c (P_c - P_p)^T.
   const I f3 = I::load(at.first_seg + lane0) * I::set(3), pf3 = I::load(at.parent_first_seg + lane0) * I::set(3);
   const V d[3] = {gather(a.base, f3) - gather(a.base, pf3), gather(a.base + 1, f3) - gather(a.base + 1, pf3),
                   gather(a.base + 2, f3) - gather(a.base + 2, pf3)};
   for (int c = 0; c < 3; ++c) {
-    (col[c].x + total.x * d[c]).store(share[4 + 3 * c]);
-    (col[c].y + total.y * d[c]).store(share[5 + 3 * c]);
-    (col[c].z + total.z * d[c]).store(share[6 + 3 * c]);
+    fmadd(total.x, d[c], col[c].x).store(share[4 + 3 * c]);
+    fmadd(total.y, d[c], col[c].y).store(share[5 + 3 * c]);
+    fmadd(total.z, d[c], col[c].z).store(share[6 + 3 * c]);
   }
   total.x.store(share[13]), total.y.store(share[14]), total.z.store(share[15]);
   // The child's drag also resists the parent's motion (its attach point moves with psi(s_c)):

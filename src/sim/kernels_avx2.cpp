@@ -5,7 +5,7 @@
 // code that the linker could merge with the baseline build's copies (see sim/lanes_scalar.h).
 #include "sim/kernel_data.h"
 
-#if defined(__AVX2__)
+#if defined(__AVX2__) && defined(__FMA__)
 #include "sim/beam_kernel.h"
 #include "sim/lanes_avx2.h"
 #include "sim/leaf_kernel.h"

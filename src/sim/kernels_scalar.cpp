@@ -35,7 +35,7 @@ namespace {
 SimdLevel detect() {
 #if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
   if (kAvx512KernelsBuilt && __builtin_cpu_supports("avx512f")) return SimdLevel::Avx512;
-  if (kAvx2KernelsBuilt && __builtin_cpu_supports("avx2")) return SimdLevel::Avx2;
+  if (kAvx2KernelsBuilt && __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma")) return SimdLevel::Avx2;
 #endif
   return SimdLevel::Portable;
 }

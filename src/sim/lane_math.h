@@ -17,7 +17,17 @@ struct Q4 {
 
 template <class V>
 inline V dot(const V3<V>& a, const V3<V>& b) {
-  return a.x * b.x + a.y * b.y + a.z * b.z;
+  return fmadd(a.z, b.z, fmadd(a.y, b.y, a.x * b.x));
+}
+/// a + b s, each component one fused multiply-add.
+template <class V>
+inline V3<V> madd(const V3<V>& a, const V3<V>& b, V s) {
+  return {fmadd(b.x, s, a.x), fmadd(b.y, s, a.y), fmadd(b.z, s, a.z)};
+}
+/// a - b s.
+template <class V>
+inline V3<V> nmadd(const V3<V>& a, const V3<V>& b, V s) {
+  return {fnmadd(b.x, s, a.x), fnmadd(b.y, s, a.y), fnmadd(b.z, s, a.z)};
 }
 template <class V>
 inline V3<V> operator+(const V3<V>& a, const V3<V>& b) {
@@ -33,13 +43,15 @@ inline V3<V> operator*(const V3<V>& a, V s) {
 }
 template <class V>
 inline V3<V> cross(const V3<V>& a, const V3<V>& b) {
-  return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
+  return {fnmadd(a.z, b.y, a.y * b.z), fnmadd(a.x, b.z, a.z * b.x), fnmadd(a.y, b.x, a.x * b.y)};
 }
 /// Hamilton product p q (the rotation q first, then p), as glm's quat operator*.
 template <class V>
 inline Q4<V> qmul(const Q4<V>& p, const Q4<V>& q) {
-  return {p.w * q.x + p.x * q.w + p.y * q.z - p.z * q.y, p.w * q.y + p.y * q.w + p.z * q.x - p.x * q.z,
-          p.w * q.z + p.z * q.w + p.x * q.y - p.y * q.x, p.w * q.w - p.x * q.x - p.y * q.y - p.z * q.z};
+  return {fnmadd(p.z, q.y, fmadd(p.y, q.z, fmadd(p.x, q.w, p.w * q.x))),
+          fnmadd(p.x, q.z, fmadd(p.z, q.x, fmadd(p.y, q.w, p.w * q.y))),
+          fnmadd(p.y, q.x, fmadd(p.x, q.y, fmadd(p.z, q.w, p.w * q.z))),
+          fnmadd(p.z, q.z, fnmadd(p.y, q.y, fnmadd(p.x, q.x, p.w * q.w)))};
 }
 /// q v q* for a unit quaternion: v + 2 w (u x v) + 2 u x (u x v), u = (x, y, z).
 template <class V>
@@ -47,7 +59,7 @@ inline V3<V> rotate(const Q4<V>& q, const V3<V>& v) {
   const V3<V> u{q.x, q.y, q.z};
   const V3<V> uv = cross(u, v), uuv = cross(u, uv);
   const V two = V::set(2.0f);
-  return v + (uv * q.w + uuv) * two;
+  return madd(v, madd(uuv, uv, q.w), two);
 }
 /// The columns of q's rotation matrix: the segment frame's x, y and z (axis) directions.
 template <class V>
@@ -56,14 +68,14 @@ inline void axes(const Q4<V>& q, V3<V>& ex, V3<V>& ey, V3<V>& ez) {
   const V xx = q.x * q.x, yy = q.y * q.y, zz = q.z * q.z;
   const V xy = q.x * q.y, xz = q.x * q.z, yz = q.y * q.z;
   const V wx = q.w * q.x, wy = q.w * q.y, wz = q.w * q.z;
-  ex = {one - two * (yy + zz), two * (xy + wz), two * (xz - wy)};
-  ey = {two * (xy - wz), one - two * (xx + zz), two * (yz + wx)};
-  ez = {two * (xz + wy), two * (yz - wx), one - two * (xx + yy)};
+  ex = {fnmadd(two, yy + zz, one), two * (xy + wz), two * (xz - wy)};
+  ey = {two * (xy - wz), fnmadd(two, xx + zz, one), two * (yz + wx)};
+  ez = {two * (xz + wy), two * (yz - wx), fnmadd(two, xx + yy, one)};
 }
 
 /// Trilinear interpolation in the lattice, points outside clamped onto it; a non-finite
-/// coordinate lands on index 0 (the comparisons are false for NaN). Same arithmetic as
-/// WindLattice::sample.
+/// coordinate lands on index 0 (the comparisons are false for NaN). Trilinear like
+/// WindLattice::sample (there without fused multiply-adds: values may differ in the last bit).
 template <class V>
 inline V3<V> sample(const LatticeView& L, const V3<V>& p) {
   const V top = V::set(static_cast<float>(L.n - 1) - 1e-4f), zero = V::zero();
@@ -78,7 +90,7 @@ inline V3<V> sample(const LatticeView& L, const V3<V>& p) {
   // The flat index (of the corner's x component) in float arithmetic, exact for n <= 16:
   // float multiplies have a third of the latency of 32-bit integer ones.
   const V n = V::set(static_cast<float>(L.n));
-  const auto idx = to_int(((cz * n + cy) * n + cx) * V::set(3.0f));
+  const auto idx = to_int(fmadd(fmadd(cz, n, cy), n, cx) * V::set(3.0f));
   const int sy = 3 * L.n, sz = 3 * L.n * L.n;
   V3<V> out;
   V* const comp[3] = {&out.x, &out.y, &out.z};
@@ -88,10 +100,10 @@ inline V3<V> sample(const LatticeView& L, const V3<V>& p) {
     const V c010 = gather(b + sy, idx), c110 = gather(b + sy + 3, idx);
     const V c001 = gather(b + sz, idx), c101 = gather(b + sz + 3, idx);
     const V c011 = gather(b + sz + sy, idx), c111 = gather(b + sz + sy + 3, idx);
-    const V x00 = c000 + (c100 - c000) * fx, x10 = c010 + (c110 - c010) * fx;
-    const V x01 = c001 + (c101 - c001) * fx, x11 = c011 + (c111 - c011) * fx;
-    const V y0 = x00 + (x10 - x00) * fy, y1 = x01 + (x11 - x01) * fy;
-    *comp[c] = y0 + (y1 - y0) * fz;
+    const V x00 = fmadd(c100 - c000, fx, c000), x10 = fmadd(c110 - c010, fx, c010);
+    const V x01 = fmadd(c101 - c001, fx, c001), x11 = fmadd(c111 - c011, fx, c011);
+    const V y0 = fmadd(x10 - x00, fy, x00), y1 = fmadd(x11 - x01, fy, x01);
+    *comp[c] = fmadd(y1 - y0, fz, y0);
   }
   return out;
 }

@@ -1,8 +1,6 @@
-// Internal: 8-wide AVX2 lane types for the sway kernels; the exact counterpart of
+// Internal: 8-wide AVX2 + FMA lane types for the sway kernels; the exact counterpart of
 // sim/lanes_scalar.h (read its header comment). Included only by the translation unit that
-// is compiled with -mavx2 (sim/kernels_avx2.cpp), and only run after a CPUID check.
-// No FMA on purpose: a fused multiply-add rounds once where the scalar build rounds twice,
-// which would make the two builds disagree in the last bit.
+// is compiled with -mavx2 -mfma (sim/kernels_avx2.cpp), and only run after a CPUID check.
 #pragma once
 
 #include <immintrin.h>
@@ -46,6 +44,8 @@ inline F8 select(M8 m, F8 a, F8 b) { return {_mm256_blendv_ps(b.v, a.v, m.m)}; }
 inline F8 vmin(F8 a, F8 b) { return {_mm256_min_ps(a.v, b.v)}; }
 inline F8 vmax(F8 a, F8 b) { return {_mm256_max_ps(a.v, b.v)}; }
 inline F8 vsqrt(F8 a) { return {_mm256_sqrt_ps(a.v)}; }
+inline F8 fmadd(F8 a, F8 b, F8 c) { return {_mm256_fmadd_ps(a.v, b.v, c.v)}; }
+inline F8 fnmadd(F8 a, F8 b, F8 c) { return {_mm256_fnmadd_ps(a.v, b.v, c.v)}; }
 inline F8 vabs(F8 a) { return {_mm256_andnot_ps(_mm256_set1_ps(-0.0f), a.v)}; }
 inline F8 vcopysign(F8 a, F8 s) {
   const __m256 sign = _mm256_set1_ps(-0.0f);

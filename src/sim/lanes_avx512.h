@@ -1,7 +1,7 @@
 // Internal: 16-wide AVX-512 lane types for the sway kernels; the exact counterpart of
 // sim/lanes_scalar.h (read its header comment). Included only by sim/kernels_avx512.cpp, the
 // translation unit compiled with -mavx512f, and only run after a CPUID check. AVX-512F alone
-// (bitwise float operations go through the integer unit), no FMA: see sim/lanes_avx2.h.
+// (bitwise float operations go through the integer unit; AVX-512F includes FMA).
 #pragma once
 
 #include <immintrin.h>
@@ -48,6 +48,8 @@ inline F16 select(M16 m, F16 a, F16 b) { return {_mm512_mask_blend_ps(m.m, b.v, 
 inline F16 vmin(F16 a, F16 b) { return {_mm512_min_ps(a.v, b.v)}; }
 inline F16 vmax(F16 a, F16 b) { return {_mm512_max_ps(a.v, b.v)}; }
 inline F16 vsqrt(F16 a) { return {_mm512_sqrt_ps(a.v)}; }
+inline F16 fmadd(F16 a, F16 b, F16 c) { return {_mm512_fmadd_ps(a.v, b.v, c.v)}; }
+inline F16 fnmadd(F16 a, F16 b, F16 c) { return {_mm512_fnmadd_ps(a.v, b.v, c.v)}; }
 inline F16 vabs(F16 a) { return {floats(_mm512_and_si512(bits(a.v), _mm512_set1_epi32(INT32_MAX)))}; }
 inline F16 vcopysign(F16 a, F16 s) {
   const __m512i mag = _mm512_and_si512(bits(a.v), _mm512_set1_epi32(INT32_MAX));

@@ -5,6 +5,9 @@
 // here mirrors its AVX2 counterpart exactly, NaN behaviour included (min/max return the second
 // operand when either is NaN, like minps/maxps).
 //
+// Fused multiply-adds are explicit (fmadd, fnmadd) and exact in every lane type; nothing else
+// may be contracted, so the kernels' files are compiled with -ffp-contract=off.
+//
 // Defined in an anonymous namespace on purpose: a kernel instantiated with these types has
 // internal linkage, so the linker can never merge it with the AVX2 instantiation compiled in
 // another translation unit with other instruction-set flags.
@@ -50,6 +53,11 @@ inline F1 select(M1 m, F1 a, F1 b) { return m.m ? a : b; }
 inline F1 vmin(F1 a, F1 b) { return {a.v < b.v ? a.v : b.v}; }
 inline F1 vmax(F1 a, F1 b) { return {a.v > b.v ? a.v : b.v}; }
 inline F1 vsqrt(F1 a) { return {std::sqrt(a.v)}; }
+/// a b + c and c - a b, each rounded once (IEEE fused multiply-add, as vfmadd / vfnmadd):
+/// std::fma is exact on every platform (hardware where there is one, glibc's exact software
+/// fmaf on x86-64 CPUs without FMA, which also have no AVX2 and run only this build).
+inline F1 fmadd(F1 a, F1 b, F1 c) { return {std::fma(a.v, b.v, c.v)}; }
+inline F1 fnmadd(F1 a, F1 b, F1 c) { return {std::fma(-a.v, b.v, c.v)}; }
 inline F1 vabs(F1 a) {
   uint32_t u;
   std::memcpy(&u, &a.v, 4);

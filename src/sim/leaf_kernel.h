@@ -13,19 +13,25 @@ namespace treesway::sim::lanes {
 /// sin on [-pi, pi] after range reduction: odd polynomial (Taylor to x^11), |error| < 3e-7.
 template <class V>
 inline V fast_sin(V x) {
-  x = x - V::set(6.28318531f) * vround(x * V::set(0.159154943f));
+  x = fnmadd(V::set(6.28318531f), vround(x * V::set(0.159154943f)), x);
   const V x2 = x * x;
-  return x * (V::set(1.0f) +
-              x2 * (V::set(-1.0f / 6) +
-                    x2 * (V::set(1.0f / 120) +
-                          x2 * (V::set(-1.0f / 5040) + x2 * (V::set(1.0f / 362880) - x2 * V::set(1.0f / 39916800.0f))))));
+  V p = fnmadd(x2, V::set(1.0f / 39916800.0f), V::set(1.0f / 362880));  // Horner
+  p = fmadd(x2, p, V::set(-1.0f / 5040));
+  p = fmadd(x2, p, V::set(1.0f / 120));
+  p = fmadd(x2, p, V::set(-1.0f / 6));
+  return x * fmadd(x2, p, V::set(1.0f));
 }
 /// cos and sin of h for |h| <= pi/4 (half of the leaf's clamp), Taylor, |error| < 4e-7.
 template <class V>
 inline void small_cos_sin(V h, V& c, V& s) {
   const V h2 = h * h;
-  c = V::set(1.0f) + h2 * (V::set(-0.5f) + h2 * (V::set(1.0f / 24) + h2 * (V::set(-1.0f / 720) + h2 * V::set(1.0f / 40320.0f))));
-  s = h * (V::set(1.0f) + h2 * (V::set(-1.0f / 6) + h2 * (V::set(1.0f / 120) + h2 * V::set(-1.0f / 5040))));
+  V pc = fmadd(h2, V::set(1.0f / 40320.0f), V::set(-1.0f / 720));  // Horner
+  pc = fmadd(h2, pc, V::set(1.0f / 24));
+  pc = fmadd(h2, pc, V::set(-0.5f));
+  c = fmadd(h2, pc, V::set(1.0f));
+  V ps = fmadd(h2, V::set(-1.0f / 5040), V::set(1.0f / 120));
+  ps = fmadd(h2, ps, V::set(-1.0f / 6));
+  s = h * fmadd(h2, ps, V::set(1.0f));
 }
 
 /// Lanes [lane0, lane0 + V::width) of block k; stores lanes [lane0, lane_end) only.
@@ -43,7 +49,7 @@ void leaf_step_lanes(const LeafKernelArgs& a, std::ptrdiff_t k, int lane0, int l
   axes(q, ex, ey, ez);  // the columns of the segment's rotation matrix
   auto to_world = [&](const float (&v)[3][kLanes]) {
     const V x = V::load(v[0] + lane0), y = V::load(v[1] + lane0), z = V::load(v[2] + lane0);
-    return ex * x + ey * y + ez * z;
+    return madd(madd(ex * x, ey, y), ez, z);
   };
   const V3<V> p = sb + to_world(B.pos);
   const V3<V> u = sample(a.lattice, p);
@@ -54,26 +60,26 @@ void leaf_step_lanes(const LeafKernelArgs& a, std::ptrdiff_t k, int lane0, int l
   // that twists the blade; nothing in still air (u2 tiny: no division by |u|).
   const auto moving = u2 > V::set(1e-8f);
   const V um = select(moving, vsqrt(u2), one), un = dot(u, n);
-  const V ut2 = vmax(zero, u2 - un * un);
-  V fn = select(moving, V::set(a.cd) * vabs(un) * un + V::set(2.0f * a.cl) * un * ut2 / um, zero);
+  const V ut2 = vmax(zero, fnmadd(un, un, u2));
+  V fn = select(moving, fmadd(V::set(a.cd) * vabs(un), un, V::set(2.0f * a.cl) * un * ut2 / um), zero);
   const V cross = select(moving, vmax(vmin(dot(u, wdir) / um, one), -one), zero);
   // Unresolved small eddies shed near the leaf's own frequency (docs/physics.md).
-  const V phase = V::load(B.flutter_omega + lane0) * V::set(a.time) + V::load(B.flutter_phase + lane0);
-  fn = fn * (one + V::set(a.flutter) * fast_sin(phase));
+  const V phase = fmadd(V::load(B.flutter_omega + lane0), V::set(a.time), V::load(B.flutter_phase + lane0));
+  fn = fn * fmadd(V::set(a.flutter), fast_sin(phase), one);
   const V gf = V::load(B.flap_gain + lane0), gt = V::load(B.twist_gain + lane0);
   const V wf = V::load(B.omega_flap + lane0), wt = V::load(B.omega_twist + lane0);
   const V f_flap = gf * fn, f_twist = -(gt * fn * cross);
   const V aero = V::set(a.cd + a.cl) * u2;
-  const V kf = wf * wf + gf * aero, kt = wt * wt + gt * aero;
+  const V kf = fmadd(gf, aero, wf * wf), kt = fmadd(gt, aero, wt * wt);
   const V zeta2 = V::set(a.zeta2), dt = V::set(a.dt), dt2 = dt * dt;
   const V cf = zeta2 * vsqrt(kf), ct = zeta2 * vsqrt(kt);
   V flap = V::load(S.flap + lane0), twist = V::load(S.twist + lane0);
   V flap_rate = V::load(S.flap_rate + lane0), twist_rate = V::load(S.twist_rate + lane0);
   // Backward Euler on stiffness and damping: unconditionally stable.
-  flap_rate = (flap_rate + dt * (f_flap - kf * flap)) / (one + dt * cf + dt2 * kf);
-  twist_rate = (twist_rate + dt * (f_twist - kt * twist)) / (one + dt * ct + dt2 * kt);
-  flap = flap + dt * flap_rate;
-  twist = twist + dt * twist_rate;
+  flap_rate = fmadd(dt, fnmadd(kf, flap, f_flap), flap_rate) / fmadd(dt2, kf, fmadd(dt, cf, one));
+  twist_rate = fmadd(dt, fnmadd(kt, twist, f_twist), twist_rate) / fmadd(dt2, kt, fmadd(dt, ct, one));
+  flap = fmadd(dt, flap_rate, flap);
+  twist = fmadd(dt, twist_rate, twist);
   const V amax = V::set(a.max_angle);
   const auto flap_over = vabs(flap) > amax, twist_over = vabs(twist) > amax;
   flap = select(flap_over, vcopysign(amax, flap), flap);

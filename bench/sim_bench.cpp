@@ -15,6 +15,7 @@
 #include "../tests/sim_trees.h"
 #include "treesway/core/parallel.h"
 #include "treesway/sim/scene.h"
+#include "treesway/tree/tree_params.h"
 #include "treesway/wind/wind_field.h"
 #include "treesway/wind/wind_params.h"
 
@@ -22,10 +23,17 @@ using namespace treesway;
 
 namespace {
 
-// Bytes one beam segment-step moves: the 64-byte BeamSegment (shared per template) plus the
-// pose (quaternion 16 + position 12) read and written; per-branch state is amortised over the
-// branch (~8 segments) and left out.
-constexpr double kBeamBytesPerSegmentStep = 64.0 + 2.0 * 28.0;
+// Bytes one beam segment-step moves in the forest: BeamModel::bytes_per_step of the three
+// spruce templates over their segments (lane steps, per-group state and loads, pose writes).
+double beam_bytes_per_segment_step() {
+  double bytes = 0.0, segs = 0.0;
+  for (uint64_t seed = 1; seed <= 3; ++seed) {
+    const Tree t = generate_tree(load_preset("spruce"), seed);
+    bytes += sim::BeamModel(t, WoodParams{}, SimParams{}).bytes_per_step();
+    segs += double(t.skeleton.size());
+  }
+  return bytes / segs;
+}
 // Paper: 48-byte PaperSegment + 16 bytes state read/written + pose read/written twice (forces
 // read it, the pose pass writes it).
 constexpr double kPaperBytesPerSegmentStep = 48.0 + 2.0 * 16.0 + 4.0 * 28.0;
@@ -62,7 +70,8 @@ void scene_bench(benchmark::State& state, SolverKind solver) {
   if (desc.sim.leaf_dynamics)
     state.counters["leaf_steps_per_s"] = benchmark::Counter(double(leaves), benchmark::Counter::kIsIterationInvariantRate);
   state.SetLabel(std::string(sim::simd_level_name(sim::simd_level())) + (desc.sim.leaf_dynamics ? " +leaves" : " no leaves"));
-  state.counters["bytes_per_segment_step"] = solver == SolverKind::Paper ? kPaperBytesPerSegmentStep : kBeamBytesPerSegmentStep;
+  static const double beam_bytes = beam_bytes_per_segment_step();
+  state.counters["bytes_per_segment_step"] = solver == SolverKind::Paper ? kPaperBytesPerSegmentStep : beam_bytes;
   state.counters["memory_bytes_per_segment"] = double(s.memory_bytes()) / double(segs);
 }
 
@@ -130,7 +139,8 @@ void BM_BeamSolver50k(benchmark::State& state) {
     return;
   }
   const sim::SimdLevel was = sim::set_simd_level(level);
-  sim::BeamSolver solver(std::make_shared<sim::BeamModel>(big.tree, WoodParams{}, big.sim), big.tree);
+  const auto model = std::make_shared<sim::BeamModel>(big.tree, WoodParams{}, big.sim);
+  sim::BeamSolver solver(model, big.tree);
   solver.set_threads(threads);
   const sim::WindSampler w = [&](double t, sim::WindLattice& l) {
     big.wind.velocity_batch(l.points.data(), l.points.size(), t, l.v.data());
@@ -143,6 +153,8 @@ void BM_BeamSolver50k(benchmark::State& state) {
   sim::set_simd_level(was);
   const double segs = double(big.tree.skeleton.size());
   state.counters["segment_steps_per_s"] = benchmark::Counter(segs, benchmark::Counter::kIsIterationInvariantRate);
+  state.counters["bytes_per_segment_step"] = model->bytes_per_step() / segs;
+  state.counters["bytes_per_s"] = benchmark::Counter(model->bytes_per_step(), benchmark::Counter::kIsIterationInvariantRate);
   state.SetLabel(sim::simd_level_name(level));
 }
 BENCHMARK(BM_BeamSolver50k)->ArgsProduct({{1, 2}, {0, 1, 2}})->Unit(benchmark::kMillisecond)->UseRealTime();

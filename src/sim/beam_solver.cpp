@@ -489,6 +489,14 @@ size_t BeamModel::bytes() const {
          lane_groups_.size() * (sizeof(BeamLaneGroup) + sizeof(BeamLaneAttach)) + slot_.size() * sizeof(int32_t);
 }
 
+double BeamModel::bytes_per_step() const {
+  const double groups = double(lane_groups_.size());
+  return double(lane_steps_.size() * sizeof(BeamLaneStep)) +
+         groups * double(sizeof(BeamLaneGroup) + sizeof(BeamLaneModes) + sizeof(BeamLaneAttach) +
+                         2 * sizeof(BeamLaneState) + 3 * sizeof(BeamLaneLoads)) +
+         double(segs_.size()) * double(sizeof(Quat) + sizeof(Vec3));
+}
+
 BeamSolver::BeamSolver(std::shared_ptr<const BeamModel> model, const Tree& tree) : model_(std::move(model)) {
   TREESWAY_CHECK(model_->segments().size() == tree.skeleton.size(), "model and tree differ");
   state_.assign(model_->lane_groups().size(), BeamLaneState{});

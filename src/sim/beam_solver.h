@@ -83,6 +83,11 @@ class BeamModel {
   /// The same transitions per lane group (valid after steps_for(dt) for the same dt).
   const std::vector<BeamLaneModes>& lane_modes() const { return lane_modes_; }
   size_t bytes() const;
+  /// Bytes one solver step moves for one instance (the memory-traffic model of the
+  /// benchmarks): every lane step read once, each group's modes, attachment, state (read and
+  /// written) and loads (written by the pose pass, read by the gather, and its parent's lane
+  /// updated), and the pose written (28 bytes a segment).
+  double bytes_per_step() const;
 
  private:
   std::vector<BeamSegment> segs_;

@@ -515,6 +515,7 @@ void BeamSolver::set_external_loads(std::vector<ExternalLoad> loads) {
 double BeamSolver::trunk_frequency_hz() const { return model_->branches()[0].omega[0] / (2.0 * kPi); }
 
 void BeamSolver::pose_and_loads(double dt) {
+  lattice_.to_planar(lattice_planar_);
   // Level by level; within a level, fixed blocks of lane groups (parallel_for), each writing
   // only its own segments, states and loads: the same result at any thread count.
   for (const auto& range : model_->level_groups()) {
@@ -539,7 +540,7 @@ void BeamSolver::pose_groups(int32_t g0, int32_t g1, double dt) {
     a.modes = model_->lane_modes().data();
     a.dt = static_cast<float>(dt);
   }
-  a.lattice.v = &lattice_.v.data()->x;
+  a.lattice.planar = lattice_planar_.data();
   a.lattice.n = lattice_.n;
   for (int c = 0; c < 3; ++c) a.lattice.lo[c] = lattice_.lo[c], a.lattice.scale[c] = lattice_.scale[c];
   a.max_bend = model_->max_bend();
@@ -670,7 +671,7 @@ void BeamSolver::solve_static(double t, const WindSampler& wind, int iterations)
 
 size_t BeamSolver::bytes() const {
   return state_.size() * (sizeof(BeamLaneState) + sizeof(BeamLaneLoads)) +
-         pose_.rotation.size() * (sizeof(Quat) + sizeof(Vec3)) + lattice_.v.size() * 2 * sizeof(Vec3);
+         pose_.rotation.size() * (sizeof(Quat) + sizeof(Vec3)) + lattice_.v.size() * 3 * sizeof(Vec3);
 }
 
 }  // namespace treesway::sim

@@ -153,6 +153,7 @@ class BeamSolver final : public TreeSolver {
   std::vector<ExternalLoad> external_;
   Pose pose_;
   WindLattice lattice_;
+  std::vector<float> lattice_planar_;  ///< lattice_.v as the kernels read it
   double loads_time_ = -1e300;  ///< the wind time the gathered loads belong to
   bool loads_valid_ = false;
   int threads_ = 1;

@@ -81,9 +81,11 @@ struct BeamGatherArgs {
   const float* base = nullptr;     ///< pose: 3 floats per segment
 };
 
-/// The wind lattice as the kernels see it: n^3 velocities, xyz interleaved, x fastest.
+/// The wind lattice as the kernels see it: n^3 velocities in three planes (all x components,
+/// then all y, then all z), x fastest within a plane, so that the two x-neighbours of a cell
+/// corner are adjacent floats and one 64-bit gather fetches both (WindLattice::to_planar).
 struct LatticeView {
-  const float* v = nullptr;
+  const float* planar = nullptr;
   int32_t n = 2;
   float lo[3] = {0, 0, 0};
   float scale[3] = {1, 1, 1};

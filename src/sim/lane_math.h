@@ -87,19 +87,20 @@ inline V3<V> sample(const LatticeView& L, const V3<V>& p) {
   gz = select(gz > zero, vmin(gz, top), zero);
   const V cx = to_float(to_int(gx)), cy = to_float(to_int(gy)), cz = to_float(to_int(gz));  // cell corner
   const V fx = gx - cx, fy = gy - cy, fz = gz - cz;
-  // The flat index (of the corner's x component) in float arithmetic, exact for n <= 16:
+  // The flat index of the cell's low corner in float arithmetic, exact for n <= 16:
   // float multiplies have a third of the latency of 32-bit integer ones.
   const V n = V::set(static_cast<float>(L.n));
-  const auto idx = to_int(fmadd(fmadd(cz, n, cy), n, cx) * V::set(3.0f));
-  const int sy = 3 * L.n, sz = 3 * L.n * L.n;
+  const auto idx = to_int(fmadd(fmadd(cz, n, cy), n, cx));
+  const int sy = L.n, sz = L.n * L.n;
   V3<V> out;
   V* const comp[3] = {&out.x, &out.y, &out.z};
   for (int c = 0; c < 3; ++c) {
-    const float* b = L.v + c;
-    const V c000 = gather(b, idx), c100 = gather(b + 3, idx);
-    const V c010 = gather(b + sy, idx), c110 = gather(b + sy + 3, idx);
-    const V c001 = gather(b + sz, idx), c101 = gather(b + sz + 3, idx);
-    const V c011 = gather(b + sz + sy, idx), c111 = gather(b + sz + sy + 3, idx);
+    const float* b = L.planar + c * sz * L.n;
+    V c000, c100, c010, c110, c001, c101, c011, c111;  // each pair: one 64-bit gather per lane
+    gather_pair(b, idx, c000, c100);
+    gather_pair(b + sy, idx, c010, c110);
+    gather_pair(b + sz, idx, c001, c101);
+    gather_pair(b + sz + sy, idx, c011, c111);
     const V x00 = fmadd(c100 - c000, fx, c000), x10 = fmadd(c110 - c010, fx, c010);
     const V x01 = fmadd(c101 - c001, fx, c001), x11 = fmadd(c111 - c011, fx, c011);
     const V y0 = fmadd(x10 - x00, fy, x00), y1 = fmadd(x11 - x01, fy, x01);

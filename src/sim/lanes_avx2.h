@@ -57,6 +57,15 @@ inline F8 to_float(I8 a) { return {_mm256_cvtepi32_ps(a.v)}; }
 inline I8 operator+(I8 a, I8 b) { return {_mm256_add_epi32(a.v, b.v)}; }
 inline I8 operator*(I8 a, I8 b) { return {_mm256_mullo_epi32(a.v, b.v)}; }
 inline F8 gather(const float* base, I8 idx) { return {_mm256_i32gather_ps(base, idx.v, 4)}; }
+inline void gather_pair(const float* base, I8 idx, F8& lo, F8& hi) {
+  const auto* d = reinterpret_cast<const double*>(base);  // 8-byte loads at float offsets (scale 4)
+  const __m256 a = _mm256_castpd_ps(_mm256_i32gather_pd(d, _mm256_castsi256_si128(idx.v), 4));       // lanes 0-3
+  const __m256 b = _mm256_castpd_ps(_mm256_i32gather_pd(d, _mm256_extracti128_si256(idx.v, 1), 4));  // lanes 4-7
+  // a = lo0 hi0 lo1 hi1 | lo2 hi2 lo3 hi3, b likewise for 4-7; even floats are lo, odd are hi.
+  const __m256 l = _mm256_shuffle_ps(a, b, 0x88), h = _mm256_shuffle_ps(a, b, 0xDD);  // 0 1 4 5 | 2 3 6 7
+  lo = {_mm256_castpd_ps(_mm256_permute4x64_pd(_mm256_castps_pd(l), 0xD8))};
+  hi = {_mm256_castpd_ps(_mm256_permute4x64_pd(_mm256_castps_pd(h), 0xD8))};
+}
 inline void store_interleaved4(float* dst, F8 a, F8 b, F8 c, F8 d) {
   // 4 x 8 transpose: per 128-bit half, (a0 b0 c0 d0)(a1 b1 c1 d1)...
   const __m256 ab_lo = _mm256_unpacklo_ps(a.v, b.v), ab_hi = _mm256_unpackhi_ps(a.v, b.v);  // a0 b0 a1 b1 | a4 b4 a5 b5

@@ -62,6 +62,15 @@ inline F16 to_float(I16 a) { return {_mm512_cvtepi32_ps(a.v)}; }
 inline I16 operator+(I16 a, I16 b) { return {_mm512_add_epi32(a.v, b.v)}; }
 inline I16 operator*(I16 a, I16 b) { return {_mm512_mullo_epi32(a.v, b.v)}; }
 inline F16 gather(const float* base, I16 idx) { return {_mm512_i32gather_ps(idx.v, base, 4)}; }
+inline void gather_pair(const float* base, I16 idx, F16& lo, F16& hi) {
+  // 8-byte loads at float offsets (scale 4): lo_l hi_l pairs for lanes 0-7, then 8-15.
+  const __m512 a = _mm512_castpd_ps(_mm512_i32gather_pd(_mm512_castsi512_si256(idx.v), base, 4));
+  const __m512 b = _mm512_castpd_ps(_mm512_i32gather_pd(_mm512_extracti64x4_epi64(idx.v, 1), base, 4));
+  const __m512i even = _mm512_setr_epi32(0, 2, 4, 6, 8, 10, 12, 14, 16, 18, 20, 22, 24, 26, 28, 30);
+  const __m512i odd = _mm512_setr_epi32(1, 3, 5, 7, 9, 11, 13, 15, 17, 19, 21, 23, 25, 27, 29, 31);
+  lo = {_mm512_permutex2var_ps(a, even, b)};
+  hi = {_mm512_permutex2var_ps(a, odd, b)};
+}
 inline void store_interleaved4(float* dst, F16 a, F16 b, F16 c, F16 d) {
   // 4 x 16 transpose. Per 128-bit block j: l0 = (a b c d) of lane 4j, l1 of lane 4j+1, ...
   const __m512 ab_lo = _mm512_unpacklo_ps(a.v, b.v), ab_hi = _mm512_unpackhi_ps(a.v, b.v);

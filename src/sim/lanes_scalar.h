@@ -77,6 +77,8 @@ inline I1 operator+(I1 a, I1 b) { return {a.v + b.v}; }
 inline I1 operator*(I1 a, I1 b) { return {a.v * b.v}; }
 /// base[idx] in each lane.
 inline F1 gather(const float* base, I1 idx) { return {base[idx.v]}; }
+/// lo = base[idx], hi = base[idx + 1] in each lane (a 64-bit gather in the SIMD lanes).
+inline void gather_pair(const float* base, I1 idx, F1& lo, F1& hi) { lo.v = base[idx.v], hi.v = base[idx.v + 1]; }
 /// dst[4 l + c] = (a, b, c, d)[c][l]: four lane vectors stored interleaved (x, y, z, w per lane).
 inline void store_interleaved4(float* dst, F1 a, F1 b, F1 c, F1 d) {
   dst[0] = a.v, dst[1] = b.v, dst[2] = c.v, dst[3] = d.v;

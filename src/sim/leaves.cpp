@@ -85,7 +85,9 @@ void LeafSolver::step(double t_end, double dt, const WindLattice& lattice, Pose&
   a.rot = &pose.rotation.data()->x;  // GLM_FORCE_XYZW_ONLY: x, y, z, w
   a.base = &pose.base.data()->x;
   a.leaf_rot = &pose.leaf_rotation.data()->x;
-  a.lattice.v = &lattice.v.data()->x;
+  std::vector<float> planar;
+  lattice.to_planar(planar);
+  a.lattice.planar = planar.data();
   a.lattice.n = lattice.n;
   for (int c = 0; c < 3; ++c) a.lattice.lo[c] = lattice.lo[c], a.lattice.scale[c] = lattice.scale[c];
   a.dt = static_cast<float>(dt);

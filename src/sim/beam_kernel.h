@@ -51,8 +51,6 @@ void beam_pose_group(const BeamKernelArgs& a, int32_t gi, int lane0) {
           q3 = V::load(S.q[3] + lane0);
   const V v0 = V::load(S.v[0] + lane0), v1 = V::load(S.v[1] + lane0), v2 = V::load(S.v[2] + lane0),
           v3 = V::load(S.v[3] + lane0);
-  V3<V> pex, pey, pez;
-  axes(rp, pex, pey, pez);  // the parent's frame: the directions this branch bends in
 
   const V maxb = V::set(a.max_bend), maxb2 = V::set(a.max_bend * a.max_bend), inv_ur = V::set(a.inv_ur);
   const V two = V::set(2.0f);
@@ -125,11 +123,8 @@ void beam_pose_group(const BeamKernelArgs& a, int32_t gi, int lane0) {
   }
   for (int c = 0; c < 4; ++c) (c == 0 ? f0 : c == 1 ? f1 : c == 2 ? f2 : f3).store(out.f[c] + lane0);
   ca0.store(out.ca[0] + lane0), ca1.store(out.ca[1] + lane0), csum.store(out.csum + lane0);
-  const V* const vec3s[5][3] = {{&total.x, &total.y, &total.z}, {&pex.x, &pex.y, &pex.z}, {&pey.x, &pey.y, &pey.z},
-                                {&pez.x, &pez.y, &pez.z}, {&m0.x, &m0.y, &m0.z}};
-  float (*const dst[5])[kLanes] = {out.total, out.ex, out.ey, out.ez, out.moment};
-  for (int k = 0; k < 5; ++k)
-    for (int c = 0; c < 3; ++c) vec3s[k][c]->store(dst[k][c] + lane0);
+  total.x.store(out.total[0] + lane0), total.y.store(out.total[1] + lane0), total.z.store(out.total[2] + lane0);
+  m0.x.store(out.moment[0] + lane0), m0.y.store(out.moment[1] + lane0), m0.z.store(out.moment[2] + lane0);
   m1.x.store(out.moment[3] + lane0), m1.y.store(out.moment[4] + lane0), m1.z.store(out.moment[5] + lane0);
   m2.x.store(out.moment[6] + lane0), m2.y.store(out.moment[7] + lane0), m2.z.store(out.moment[8] + lane0);
 }
@@ -146,7 +141,13 @@ void beam_gather_group(const BeamGatherArgs& a, int32_t gi, int lane0) {
   auto load3 = [&](const float (&f)[3][kLanes]) {
     return V3<V>{V::load(f[0] + lane0), V::load(f[1] + lane0), V::load(f[2] + lane0)};
   };
-  const V3<V> total = load3(C.total), ex = load3(C.ex), ey = load3(C.ey), ez = load3(C.ez);
+  const V3<V> total = load3(C.total);
+  // The parent segment's frame: the directions the child bends its parent in (the trunk's and
+  // empty lanes' values are never added anywhere).
+  const I ps4 = I::load(a.groups[gi].parent_seg + lane0) * I::set(4);
+  const Q4<V> pr{gather(a.rot, ps4), gather(a.rot + 1, ps4), gather(a.rot + 2, ps4), gather(a.rot + 3, ps4)};
+  V3<V> ex, ey, ez;
+  axes(pr, ex, ey, ez);
   V3<V> col[3];
   for (int c = 0; c < 3; ++c)
     col[c] = {V::load(C.moment[3 * c] + lane0), V::load(C.moment[3 * c + 1] + lane0), V::load(C.moment[3 * c + 2] + lane0)};

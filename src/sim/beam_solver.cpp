@@ -616,7 +616,9 @@ void BeamSolver::gather_children() {
   // moments accumulate from the tips to the root. Within a level in lane order (fixed by the
   // model), so the sums are the same on every run, at any thread count and lane width.
   BeamGatherArgs a;
+  a.groups = model_->lane_groups().data();
   a.attach = model_->lane_attach().data();
+  a.rot = &pose_.rotation.data()->x;
   a.loads = load_.data();
   a.base = &pose_.base.data()->x;
   const SimdLevel simd = simd_level();

@@ -61,7 +61,6 @@ struct alignas(64) BeamLaneLoads {
   float ca[2][kLanes];     ///< aerodynamic damping per mode (implicit), 1/s
   float csum[kLanes];      ///< sum of the linearised drag coefficients of the branch and its descendants, kg/s
   float total[3][kLanes];  ///< force of this branch and its descendants, N
-  float ex[3][kLanes], ey[3][kLanes], ez[3][kLanes];  ///< parent's frame at the attach point
   float moment[9][kLanes];  ///< column-major 3x3: column c = sum F r_c (r from the branch base), N m
 };
 
@@ -76,7 +75,9 @@ struct alignas(64) BeamLaneAttach {
 };
 
 struct BeamGatherArgs {
+  const BeamLaneGroup* groups = nullptr;
   const BeamLaneAttach* attach = nullptr;
+  const float* rot = nullptr;      ///< pose: 4 floats per segment (the parents' frames)
   BeamLaneLoads* loads = nullptr;  ///< per group: children read, parents accumulate
   const float* base = nullptr;     ///< pose: 3 floats per segment
 };

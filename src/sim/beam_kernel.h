@@ -1,9 +1,11 @@
-// Internal: the beam solver's pose-and-load pass (docs/physics.md "The beam solver") for one
-// lane group: up to eight branches of one level posed side by side, one per SIMD lane. A
-// branch is a serial chain (each segment's frame is its predecessor's times a bend), but the
-// branches of one level are independent, so the chain is walked for eight branches at once.
-// The template runs on sim/lanes_scalar.h (one lane at a time) and sim/lanes_avx2.h (eight);
-// both execute the same operations in the same order and give bit-identical poses and loads.
+// Internal: the beam solver's per-step kernels (docs/physics.md "The beam solver", "How it
+// runs fast") for one lane group: up to kLanes (16) branches of one level side by side, one per
+// SIMD lane. A branch is a serial chain (each segment's frame is its predecessor's times a
+// bend), but the branches of one level are independent, so the chains are walked together.
+// beam_pose_group advances the modes, poses and gathers each branch's own loads;
+// beam_gather_group passes each child's loads to its parent. The templates run on
+// sim/lanes_scalar.h (one lane at a time), sim/lanes_avx2.h (8) and sim/lanes_avx512.h (16);
+// all execute the same operations in the same order and give bit-identical results.
 #pragma once
 
 #include <cstddef>

@@ -1,6 +1,7 @@
 // Internal: the leaf flutter step (docs/physics.md "Leaves"; the model is described at the top
-// of sim/leaves.cpp) for eight consecutive leaves in SIMD lanes, or one lane at a time. Both
-// instantiations run the same operations in the same order (sim/lanes_scalar.h).
+// of sim/leaves.cpp) for a block of kLanes consecutive leaves in SIMD lanes (8 or 16 at a
+// time), or one lane at a time. All instantiations run the same operations in the same order
+// (sim/lanes_scalar.h).
 #pragma once
 
 #include <cstddef>

@@ -41,7 +41,9 @@ if(TREESWAY_BUILD_RENDER)
     target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR} /usr/include/stb)
     target_compile_definitions(${name} PRIVATE TREESWAY_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
     add_dependencies(${name} treesway_cli)
-    gtest_discover_tests(${name} PROPERTIES ENVIRONMENT "${TREESWAY_TEST_ENV}" LABELS gl DISCOVERY_TIMEOUT 60)
+    # One ENVIRONMENT item, as above, or the list would split and swallow LABELS and TIMEOUT.
+    gtest_discover_tests(${name} PROPERTIES ENVIRONMENT "TREESWAY_CLI=$<TARGET_FILE:treesway_cli>"
+                         LABELS gl TIMEOUT 900 DISCOVERY_TIMEOUT 60)
   endforeach()
 endif()
 

@@ -320,11 +320,15 @@ bool Viewer::wind_panel() {
 
 bool Viewer::solver_panel() {
   int solver = a_.desc.sim.solver == SolverKind::Paper ? 1 : 0;
+  bool changed = false;
   if (ImGui::Combo("solver", &solver, "beam (physical)\0paper (as published)\0")) {
     a_.desc.sim.solver = solver == 1 ? SolverKind::Paper : SolverKind::Beam;
-    return true;
+    changed = true;
   }
-  return false;
+  changed |= ImGui::Checkbox("leaf flutter", &a_.desc.sim.leaf_dynamics);
+  ImGui::SameLine();
+  ImGui::TextDisabled("(kernels: %s)", sway_kernel_isa());
+  return changed;
 }
 
 void Viewer::draw_panels() {

@@ -85,9 +85,18 @@ void LeafSolver::step(double t_end, double dt, const WindLattice& lattice, Pose&
   a.rot = &pose.rotation.data()->x;  // GLM_FORCE_XYZW_ONLY: x, y, z, w
   a.base = &pose.base.data()->x;
   a.leaf_rot = &pose.leaf_rotation.data()->x;
-  std::vector<float> planar;
+  // The lattice in planes, on the stack for the usual sizes (n <= 8): no allocation per step,
+  // and each thread stepping a range has its own copy.
+  constexpr size_t kStackPoints = 8 * 8 * 8;
+  float stack_planar[3 * kStackPoints];
+  std::vector<float> heap_planar;
+  float* planar = stack_planar;
+  if (lattice.v.size() > kStackPoints) {
+    heap_planar.resize(3 * lattice.v.size());
+    planar = heap_planar.data();
+  }
   lattice.to_planar(planar);
-  a.lattice.planar = planar.data();
+  a.lattice.planar = planar;
   a.lattice.n = lattice.n;
   for (int c = 0; c < 3; ++c) a.lattice.lo[c] = lattice.lo[c], a.lattice.scale[c] = lattice.scale[c];
   a.dt = static_cast<float>(dt);

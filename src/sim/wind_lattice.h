@@ -26,10 +26,13 @@ struct WindLattice {
   void setup(Vec3 box_lo, Vec3 box_hi, int points_per_axis);
   /// The velocities as three planes (x components, then y, then z), as the sway kernels read
   /// them (sim/kernel_data.h LatticeView).
-  void to_planar(std::vector<float>& out) const {
+  void to_planar(float* out) const {
     const size_t m = v.size();
-    out.resize(3 * m);
     for (size_t k = 0; k < m; ++k) out[k] = v[k].x, out[m + k] = v[k].y, out[2 * m + k] = v[k].z;
+  }
+  void to_planar(std::vector<float>& out) const {
+    out.resize(3 * v.size());
+    to_planar(out.data());
   }
   /// Trilinear interpolation; points outside the box are clamped onto it.
   Vec3 sample(Vec3 p) const {

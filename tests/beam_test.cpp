@@ -284,7 +284,9 @@ TEST(BeamLanes, GroupsCoverEveryBranchAndSegmentOnce) {
   }
   for (size_t b = 0; b < brs.size(); ++b) {
     EXPECT_EQ(branch_seen[b], 1) << "branch " << b;
-    if (b > 0) EXPECT_EQ(level_of[b], level_of[size_t(tree.skeleton.branches[b].parent_branch)] + 1) << b;
+    if (b > 0) {
+      EXPECT_EQ(level_of[b], level_of[size_t(tree.skeleton.branches[b].parent_branch)] + 1) << b;
+    }
   }
   for (size_t i = 0; i < seg_seen.size(); ++i) EXPECT_EQ(seg_seen[i], 1) << "segment " << i;
   EXPECT_GT(model.level_groups().size(), 2u);

@@ -4,6 +4,7 @@
 // same run gives the memory-bandwidth bound. Results: bench/results/sim.md.
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <memory>
 #include <string>
 #include <vector>
@@ -111,8 +112,9 @@ void BM_OneTree50k(benchmark::State& state, SolverKind kind) {
   for (auto _ : state) {
     solver->step(t, dt, w);
     // Segments: level by level (beam); leaves split over threads.
-    parallel_for(leaves.count(), threads, [&](size_t b, size_t e) {
-      leaves.step(t + dt, dt, solver->lattice(), solver->mutable_pose(), b, e);
+    const size_t nl = leaves.count(), blocks = (nl + sim::kLanes - 1) / sim::kLanes;  // whole SIMD blocks
+    parallel_for(blocks, threads, [&](size_t b, size_t e) {
+      leaves.step(t + dt, dt, solver->lattice(), solver->mutable_pose(), b * sim::kLanes, std::min(nl, e * sim::kLanes));
     });
     t += dt;
   }
@@ -170,7 +172,10 @@ void BM_Leaves(benchmark::State& state) {
   Pose pose = Pose::rest(big.tree);
   double t = 0.0;
   for (auto _ : state) {
-    parallel_for(leaves.count(), threads, [&](size_t b, size_t e) { leaves.step(t, 1.0 / 30.0, lattice, pose, b, e); });
+    const size_t nl = leaves.count(), blocks = (nl + sim::kLanes - 1) / sim::kLanes;  // whole SIMD blocks
+    parallel_for(blocks, threads, [&](size_t b, size_t e) {
+      leaves.step(t, 1.0 / 30.0, lattice, pose, b * sim::kLanes, std::min(nl, e * sim::kLanes));
+    });
     t += 1.0 / 30.0;
   }
   state.counters["leaf_steps_per_s"] = benchmark::Counter(double(leaves.count()), benchmark::Counter::kIsIterationInvariantRate);

@@ -288,8 +288,10 @@ struct Scene::Impl {
     if (leaf_threads <= 1 || nl < 4096) {
       in.leaves->step(time + dt, dt, in.solver->lattice(), pose);
     } else {
-      parallel_for(nl, leaf_threads, [&](size_t b, size_t e) {
-        in.leaves->step(time + dt, dt, in.solver->lattice(), pose, b, e);
+      // Split on whole blocks of kLanes leaves, so that every range runs in SIMD lanes.
+      const size_t blocks = (nl + sim::kLanes - 1) / sim::kLanes;
+      parallel_for(blocks, leaf_threads, [&](size_t b, size_t e) {
+        in.leaves->step(time + dt, dt, in.solver->lattice(), pose, b * sim::kLanes, std::min(nl, e * sim::kLanes));
       });
     }
   }

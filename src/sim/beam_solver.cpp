@@ -520,7 +520,9 @@ void BeamSolver::pose_and_loads(double dt) {
   // only its own segments, states and loads: the same result at any thread count.
   for (const auto& range : model_->level_groups()) {
     const int32_t g0 = range.first, n = range.second - range.first;
-    if (threads_ <= 1 || n < 4) {
+    // A level of fewer than 32 groups (~500 branches) is a few microseconds of work: less
+    // than handing half of it to another thread costs.
+    if (threads_ <= 1 || n < 32) {
       pose_groups(g0, g0 + n, dt);
       continue;
     }

@@ -67,7 +67,8 @@ void beam_pose_group(const BeamKernelArgs& a, int32_t gi, int lane0) {
     const V ds0 = V::load(st->dslope[0] + lane0), ds1 = V::load(st->dslope[1] + lane0);
     const V phi0 = V::load(st->phi[0] + lane0), phi1 = V::load(st->phi[1] + lane0);
     // Bend relative to the predecessor from the modal slope difference at the midpoints,
-    // limited to max_bend (maxb2 / a2 < 1 only where the limit applies: no division by 0).
+    // limited to max_bend (the scale uses max(a2, maxb2), so lanes under the limit never
+    // divide by a zero angle; their scale is selected away).
     V tx = fmadd(ds1, q1, ds0 * q0), ty = fmadd(ds1, q3, ds0 * q2);
     V a2 = fmadd(ty, ty, tx * tx);
     const auto over = a2 > maxb2;

@@ -11,3 +11,8 @@ expect() {
   [ "$rc" -eq "$code" ] || die "'$*' exited $rc, expected $code: $out"
   echo "$out" | grep -qE -- "$pattern" || die "'$*' output lacks /$pattern/: $out"
 }
+
+# has_command TREESWAY NAME: the program was built with this subcommand (render and view need
+# the renderer, -DTREESWAY_BUILD_RENDER). 'treesway NAME --help' is no test: for an unknown
+# NAME it prints the main help and exits 0.
+has_command() { "$1" --help 2>/dev/null | grep -qE "^[[:space:]]+$2[[:space:]]"; }

@@ -20,8 +20,15 @@ no_files() {  # the work folder holds nothing but what is listed
   [ -z "$left" ] || die "files left behind: $left"
 }
 
+# render and view exist only in a build with the renderer; their checks are skipped otherwise.
+has_render=0
+"$ts" --help 2>/dev/null | grep -qE "^[[:space:]]+render[[:space:]]" && has_render=1
+with_renderer() { [ "$has_render" -eq 1 ]; }
+commands=(generate presets info ifs wind simulate export bench)
+with_renderer && commands+=(render view)
+
 # --- every command has --help, and an unknown flag is exit 2 ---
-for c in generate presets info ifs wind simulate render view export bench; do
+for c in "${commands[@]}"; do
   expect 0 "usage" -- "$ts" "$c" --help
   expect 2 "--no-such-flag|extraneous|not expected|required" -- "$ts" "$c" --no-such-flag
 done
@@ -37,9 +44,9 @@ expect 2 "duration" -- "$ts" wind --duration -1 --rate 10 --csv "$work/w.csv"
 expect 2 "dt" -- "$ts" simulate --preset birch --duration 1 --dt 0 -q
 expect 2 "dt" -- "$ts" simulate --preset birch --duration 1 --dt nan -q
 expect 2 "duration" -- "$ts" simulate --preset birch --duration inf -q
-expect 2 "size" -- "$ts" render --preset birch --size 0x100 -o "$work/r.png"
-expect 2 "fps" -- "$ts" render --preset birch --fps 0 -o "$work/r.png"
-expect 2 "frames" -- "$ts" render --preset birch --frames 9:3 -o "$work/f%05d.png"
+with_renderer && expect 2 "size" -- "$ts" render --preset birch --size 0x100 -o "$work/r.png"
+with_renderer && expect 2 "fps" -- "$ts" render --preset birch --fps 0 -o "$work/r.png"
+with_renderer && expect 2 "frames" -- "$ts" render --preset birch --frames 9:3 -o "$work/f%05d.png"
 expect 2 "duration" -- "$ts" export --preset birch --duration 0 -o "$work/t.glb"
 expect 2 "fps" -- "$ts" export --preset birch --fps -5 -o "$work/t.glb"
 expect 2 "joint" -- "$ts" export --preset birch --max-joints 0 -o "$work/t.glb"
@@ -47,8 +54,8 @@ no_files
 
 # --- limits: each has a default cap and a flag that moves it ---
 expect 2 "max-segments" -- "$ts" generate --preset spruce --max-segments 100 -o "$work/t.obj"
-expect 2 "max-image-side|image" -- "$ts" render --preset birch --size 9000x100 -o "$work/r.png"
-expect 2 "max-frames|frames" -- "$ts" render --preset birch --duration 100 --fps 30 --max-frames 10 -o "$work/f%05d.png"
+with_renderer && expect 2 "max-image-side|image" -- "$ts" render --preset birch --size 9000x100 -o "$work/r.png"
+with_renderer && expect 2 "max-frames|frames" -- "$ts" render --preset birch --duration 100 --fps 30 --max-frames 10 -o "$work/f%05d.png"
 expect 2 "max-trees|trees" -- "$ts" simulate --scene "$src/scenes/forest.toml" --max-trees 1 --duration 1 -q
 expect 2 "max-duration|duration" -- "$ts" simulate --preset birch --duration 100 --max-duration 10 -q
 no_files
@@ -68,7 +75,7 @@ interrupt() {  # interrupt NAME -- command...: start it, wait until it is workin
   wait "$pid"; local rc=$?
   [ "$rc" -eq 130 ] || die "$name: Ctrl-C gave exit $rc, expected 130 ($(tail -2 "$work/../$name.log"))"
 }
-interrupt render -- "$ts" render --preset birch --duration 600 --fps 30 --size 320x240 -o "$work/long.mp4"
+with_renderer && interrupt render -- "$ts" render --preset birch --duration 600 --fps 30 --size 320x240 -o "$work/long.mp4"
 interrupt export -- "$ts" export --preset birch --duration 120 --fps 30 -o "$work/long.glb"
 no_files
 

@@ -4,7 +4,8 @@
 # Usage: render_cli.sh <treesway> <source-dir>. Exit 77 (skipped) when there is no renderer or EGL.
 set -euo pipefail
 T="$1"
-"$T" render --help >/dev/null 2>&1 || { echo "skip: built without the renderer"; exit 77; }
+source "$2/tests/cli_lib.sh"
+has_command "$T" render || { echo "skip: built without the renderer"; exit 77; }
 dir=$(mktemp -d)
 trap 'rm -rf "$dir"' EXIT
 fail() { echo "FAIL: $*"; exit 1; }

@@ -5,7 +5,8 @@ set -euo pipefail
 T="$1"
 command -v xvfb-run >/dev/null || { echo "skip: xvfb-run not installed"; exit 77; }
 command -v convert >/dev/null || { echo "skip: ImageMagick not installed"; exit 77; }
-"$T" view --help >/dev/null 2>&1 || { echo "skip: built without the viewer"; exit 77; }
+source "$2/tests/cli_lib.sh"
+has_command "$T" view || { echo "skip: built without the viewer"; exit 77; }
 dir=$(mktemp -d)
 trap 'rm -rf "$dir"' EXIT
 

@@ -294,10 +294,10 @@ TEST(BeamLanes, GroupsCoverEveryBranchAndSegmentOnce) {
 
 // The AVX-512, AVX2 and portable kernels run the same operations in the same order: a real
 // preset tree in gusty 45 m/s wind (bends reach the max_bend limit) with an external load
-// gives the same poses, modal states and loads bit for bit, at 1 and 2 threads.
-TEST(BeamLanes, SimdAndPortableKernelsAgreeBitForBit) {
+// gives the same poses, modal states and loads bit for bit, at 1, 2 and 3 threads; and so
+// does a tree with a level wide enough (44 lane groups) to be split over the threads.
+void expect_kernels_agree(const Tree& tree, int steps) {
   const SimdLevel had = simd_level();
-  const Tree tree = generate_tree(load_preset("willow"), 2);
   SimParams sim;
   sim.max_bend_deg = 6.0;  // small, so the limit is hit often
   auto model = std::make_shared<BeamModel>(tree, WoodParams{}, sim);
@@ -307,7 +307,7 @@ TEST(BeamLanes, SimdAndPortableKernelsAgreeBitForBit) {
     solver->set_threads(threads);
     solver->set_external_loads({{int32_t(tree.skeleton.size() / 2), 0.5f, Vec3(40.0f, -20.0f, 5.0f)}});
     const auto wind = analytic_wind(45.0);
-    for (int k = 0; k < 150; ++k) solver->step(k / 30.0, 1.0 / 30.0, wind);
+    for (int k = 0; k < steps; ++k) solver->step(k / 30.0, 1.0 / 30.0, wind);
     return solver;
   };
   const auto a = run(SimdLevel::Portable, 1);
@@ -315,7 +315,7 @@ TEST(BeamLanes, SimdAndPortableKernelsAgreeBitForBit) {
   int compared = 0;
   for (SimdLevel level : {SimdLevel::Portable, SimdLevel::Avx2, SimdLevel::Avx512}) {
     if (level > simd_level_supported()) continue;
-    for (int threads : {1, 2}) {
+    for (int threads : {1, 2, 3}) {
       const auto other = run(level, threads);
       SCOPED_TRACE(std::string(simd_level_name(level)) + " threads " + std::to_string(threads));
       EXPECT_EQ(0, std::memcmp(a->pose().rotation.data(), other->pose().rotation.data(), n * sizeof(Quat)));
@@ -326,12 +326,23 @@ TEST(BeamLanes, SimdAndPortableKernelsAgreeBitForBit) {
     }
   }
   set_simd_level(had);
-  std::printf("[beam] kernels compared bit for bit: %d runs, best level here %s\n", compared,
+  std::printf("[beam] kernels compared bit for bit: %d runs of %zu segments, best level here %s\n", compared, n,
               simd_level_name(simd_level_supported()));
   // And the wind really moved it, up to the bend limit somewhere.
   float moved = 0.0f;
   for (size_t i = 0; i < n; ++i) moved = std::max(moved, glm::length(a->pose().base[i] - tree.skeleton.base[i]));
   EXPECT_GT(moved, 0.2f);
+}
+
+TEST(BeamLanes, SimdAndPortableKernelsAgreeBitForBit) { expect_kernels_agree(generate_tree(load_preset("willow"), 2), 150); }
+
+TEST(BeamLanes, SimdAndPortableKernelsAgreeWhenALevelIsSplitOverThreads) {
+  const Tree tree = simtest::branched_tree(70, 10, 4, 0);
+  const BeamModel model(tree, WoodParams{}, SimParams{});
+  int32_t widest = 0;
+  for (const auto& r : model.level_groups()) widest = std::max(widest, r.second - r.first);
+  ASSERT_GE(widest, 32) << "the level must be wide enough for BeamSolver to split it";
+  expect_kernels_agree(tree, 40);
 }
 
 }  // namespace

@@ -57,6 +57,7 @@ TEST(Scene, BitIdenticalAtOneAndTwoThreads) {
   SceneDesc one = scene_from_preset("spruce", 3);
   one.wind.mean_speed = 12.0;
   EXPECT_EQ(run_scene(one, 1, 20), run_scene(one, 2, 20));
+  EXPECT_EQ(run_scene(one, 1, 20), run_scene(one, 3, 20));  // more threads than cores: same blocks rule
   SceneDesc paper = d;
   paper.sim.solver = SolverKind::Paper;
   EXPECT_EQ(run_scene(paper, 1, 20, 0.02), run_scene(paper, 2, 20, 0.02));

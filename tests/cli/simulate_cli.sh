@@ -25,6 +25,17 @@ grep -q "<svg" "$W/a.svg" || fail "not an SVG"
   fail "forest scene at 2 threads"
 cmp -s "$W/t1.csv" "$W/t2.csv" || fail "1 and 2 threads differ"
 
+# The SIMD kernels and the portable ones give the same numbers (TREESWAY_SIMD lowers the
+# choice; the summary names the kernels that ran).
+"$T" simulate --scene "$SRC/scenes/forest.toml" --duration 2 --dt 0.05 --threads 2 --csv "$W/simd.csv" >"$W/simd.txt" ||
+  fail "forest scene, default kernels"
+TREESWAY_SIMD=portable "$T" simulate --scene "$SRC/scenes/forest.toml" --duration 2 --dt 0.05 --threads 2 \
+  --csv "$W/portable.csv" >"$W/portable.txt" || fail "forest scene, portable kernels"
+grep -q "portable kernels" "$W/portable.txt" || fail "TREESWAY_SIMD=portable not used: $(grep speed "$W/portable.txt")"
+grep -qE "(avx512|avx2|portable) kernels" "$W/simd.txt" || fail "the summary does not name the kernels"
+cmp -s "$W/simd.csv" "$W/portable.csv" || fail "SIMD and portable kernels differ"
+cmp -s "$W/simd.csv" "$W/t2.csv" || fail "the same run twice differs"
+
 # The paper solver runs too.
 "$T" simulate --preset birch --solver paper --duration 4 --dt 0.02 -q >/dev/null || fail "paper solver"
 

@@ -189,4 +189,19 @@ void beam_gather_group(const BeamGatherArgs& a, int32_t gi, int lane0) {
   }
 }
 
+/// Groups [g0, g1), V::width lanes at a time: the body of each instruction set's
+/// beam_pose_groups_* (sim/kernels_*.cpp).
+template <class V>
+void beam_pose_groups(const BeamKernelArgs& a, int32_t g0, int32_t g1) {
+  for (int32_t g = g0; g < g1; ++g)
+    for (int l = 0; l < kLanes; l += V::width) beam_pose_group<V>(a, g, l);
+}
+
+/// Groups [g0, g1) of one level, V::width lanes at a time (beam_gather_groups_*).
+template <class V>
+void beam_gather_groups(const BeamGatherArgs& a, int32_t g0, int32_t g1) {
+  for (int32_t g = g0; g < g1; ++g)
+    for (int l = 0; l < kLanes; l += V::width) beam_gather_group<V>(a, g, l);
+}
+
 }  // namespace treesway::sim::lanes

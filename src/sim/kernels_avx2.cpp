@@ -15,19 +15,12 @@ namespace treesway::sim {
 extern const bool kAvx2KernelsBuilt = true;
 
 void beam_pose_groups_avx2(const BeamKernelArgs& a, int32_t g0, int32_t g1) {
-  for (int32_t g = g0; g < g1; ++g)
-    for (int l = 0; l < kLanes; l += lanes::F8::width) lanes::beam_pose_group<lanes::F8>(a, g, l);
+  lanes::beam_pose_groups<lanes::F8>(a, g0, g1);
 }
-
 void beam_gather_groups_avx2(const BeamGatherArgs& a, int32_t g0, int32_t g1) {
-  for (int32_t g = g0; g < g1; ++g)
-    for (int l = 0; l < kLanes; l += lanes::F8::width) lanes::beam_gather_group<lanes::F8>(a, g, l);
+  lanes::beam_gather_groups<lanes::F8>(a, g0, g1);
 }
-
-void leaf_step_blocks_avx2(const LeafKernelArgs& a, int64_t k0, int64_t k1) {
-  for (int64_t k = k0; k < k1; ++k)
-    for (int l = 0; l < kLanes; l += lanes::F8::width) lanes::leaf_step_lanes<lanes::F8>(a, k, l, kLanes);
-}
+void leaf_step_blocks_avx2(const LeafKernelArgs& a, int64_t k0, int64_t k1) { lanes::leaf_step_blocks<lanes::F8>(a, k0, k1); }
 
 }  // namespace treesway::sim
 

@@ -17,13 +17,10 @@ extern const bool kAvx2KernelsBuilt;
 extern const bool kAvx512KernelsBuilt;
 
 void beam_pose_groups_scalar(const BeamKernelArgs& a, int32_t g0, int32_t g1) {
-  for (int32_t g = g0; g < g1; ++g)
-    for (int l = 0; l < kLanes; ++l) lanes::beam_pose_group<lanes::F1>(a, g, l);
+  lanes::beam_pose_groups<lanes::F1>(a, g0, g1);
 }
-
 void beam_gather_groups_scalar(const BeamGatherArgs& a, int32_t g0, int32_t g1) {
-  for (int32_t g = g0; g < g1; ++g)
-    for (int l = 0; l < kLanes; ++l) lanes::beam_gather_group<lanes::F1>(a, g, l);
+  lanes::beam_gather_groups<lanes::F1>(a, g0, g1);
 }
 
 void leaf_step_lanes_scalar(const LeafKernelArgs& a, int64_t block, int lane0, int lane1) {

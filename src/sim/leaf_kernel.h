@@ -111,4 +111,11 @@ void leaf_step_lanes(const LeafKernelArgs& a, std::ptrdiff_t k, int lane0, int l
   }
 }
 
+/// Whole blocks [k0, k1), V::width lanes at a time (leaf_step_blocks_*).
+template <class V>
+void leaf_step_blocks(const LeafKernelArgs& a, std::ptrdiff_t k0, std::ptrdiff_t k1) {
+  for (std::ptrdiff_t k = k0; k < k1; ++k)
+    for (int l = 0; l < kLanes; l += V::width) leaf_step_lanes<V>(a, k, l, kLanes);
+}
+
 }  // namespace treesway::sim::lanes

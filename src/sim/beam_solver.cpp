@@ -146,8 +146,8 @@ BeamModel::BeamModel(const Tree& tree, const WoodParams& wood, const SimParams& 
     leaf_drag[s] += 0.5 * sim.air_density * sim.leaf_drag_coefficient * area * 0.5;
   }
 
-  segs_.resize(n);
-  phi_tip_.assign(2 * n, 0.0f);
+  std::vector<BeamSegment> segs(n);
+  shapes_.assign(n, BeamSegmentShape{});
   branches_.resize(sk.branches.size());
   std::vector<std::vector<int32_t>> children(sk.branches.size());
   Vec3 lo(1e30f), hi(-1e30f);
@@ -348,26 +348,25 @@ BeamModel::BeamModel(const Tree& tree, const WoodParams& wood, const SimParams& 
     double prev_slope[2] = {0.0, 0.0};
     for (int32_t k = 0; k < mb.count; ++k) {
       const size_t i = size_t(mb.first + k);
-      BeamSegment& bs = segs_[i];
+      BeamSegment& bs = segs[i];
       const size_t gm = size_t(k) * kSub + kSub / 2, gt = size_t(k + 1) * kSub;
       for (int j = 0; j < 2; ++j) {
         const double sm = slope(j, gm);
         bs.dslope[j] = static_cast<float>(sm - prev_slope[j]);
         prev_slope[j] = sm;
         bs.phi[j] = static_cast<float>(shape(j, gm));
-        phi_tip_[2 * i + j] = static_cast<float>(shape(j, gt));
+        shapes_[i].phi_mid[j] = bs.phi[j];
+        shapes_[i].phi_tip[j] = static_cast<float>(shape(j, gt));
       }
       const int32_t pred = k == 0 ? mb.parent_segment : int32_t(i) - 1;
-      bs.pred = pred;
       const Quat rp = pred >= 0 ? sk.rotation[pred] : Quat(1.0f, 0.0f, 0.0f, 0.0f);
       const Vec3 bp = pred >= 0 ? sk.base[pred] : Vec3(0.0f);
       bs.rel = glm::normalize(glm::conjugate(rp) * sk.rotation[i]);
       bs.off = glm::conjugate(rp) * (sk.base[i] - bp);
-      bs.half_len = 0.5f * sk.length[i];
+      bs.half_len = shapes_[i].half_len = 0.5f * sk.length[i];
       const double rmean = 0.5 * (sk.radius_base[i] + sk.radius_tip[i]);
       bs.drag_k = static_cast<float>(0.5 * sim.air_density * sim.bark_drag_coefficient * 2.0 * rmean * sk.length[i]);
       bs.leaf_k = static_cast<float>(leaf_drag[i]);
-      bs.pad = 0.0f;
     }
     for (int32_t ch : children[b]) {
       const Branch& cb = sk.branches[ch];
@@ -381,10 +380,10 @@ BeamModel::BeamModel(const Tree& tree, const WoodParams& wood, const SimParams& 
       }
     }
   }
-  build_lane_groups(sk);
+  build_lane_groups(sk, segs);
 }
 
-void BeamModel::build_lane_groups(const Skeleton& sk) {
+void BeamModel::build_lane_groups(const Skeleton& sk, const std::vector<BeamSegment>& segs) {
   const size_t nb = branches_.size();
   std::vector<int32_t> depth(nb, 0);
   slot_.assign(nb, -1);
@@ -429,7 +428,7 @@ void BeamModel::build_lane_groups(const Skeleton& sk) {
           const BeamBranch& br = branches_[size_t(g.branch[l])];
           if (k >= br.count) continue;
           const int32_t i_seg = br.first + k;
-          const BeamSegment& bs = segs_[size_t(i_seg)];
+          const BeamSegment& bs = segs[size_t(i_seg)];
           st.rel[0][l] = bs.rel.x, st.rel[1][l] = bs.rel.y, st.rel[2][l] = bs.rel.z, st.rel[3][l] = bs.rel.w;
           st.off[0][l] = bs.off.x, st.off[1][l] = bs.off.y, st.off[2][l] = bs.off.z;
           st.half_len[l] = bs.half_len;
@@ -460,32 +459,29 @@ void BeamModel::build_lane_groups(const Skeleton& sk) {
   }
 }
 
-const std::vector<ModeStep>& BeamModel::steps_for(double dt) const {
-  if (steps_dt_.load(std::memory_order_acquire) == dt) return steps_;
+const std::vector<BeamLaneModes>& BeamModel::lane_modes_for(double dt) const {
+  if (modes_dt_.load(std::memory_order_acquire) == dt) return lane_modes_;
   std::lock_guard<std::mutex> lock(mutex_);
-  if (steps_dt_.load(std::memory_order_relaxed) != dt) {
-    steps_.resize(2 * branches_.size());
-    for (size_t b = 0; b < branches_.size(); ++b)
-      for (int j = 0; j < 2; ++j) steps_[2 * b + j] = mode_step(branches_[b].omega[j], zeta_, dt);
-    lane_modes_.assign(lane_groups_.size(), BeamLaneModes{});
+  if (modes_dt_.load(std::memory_order_relaxed) != dt) {
+    lane_modes_.assign(lane_groups_.size(), BeamLaneModes{});  // empty lanes stay zero
     for (size_t g = 0; g < lane_groups_.size(); ++g)
       for (int l = 0; l < kLanes; ++l) {
         const int32_t b = lane_groups_[g].branch[l];
         if (b < 0) continue;
         for (int j = 0; j < 2; ++j) {
-          const ModeStep& m = steps_[2 * size_t(b) + size_t(j)];
+          const ModeStep m = mode_step(branches_[size_t(b)].omega[j], zeta_, dt);
           BeamLaneModes& o = lane_modes_[g];
           o.a11[j][l] = m.a11, o.a12[j][l] = m.a12, o.a21[j][l] = m.a21, o.a22[j][l] = m.a22, o.inv_w2[j][l] = m.inv_w2;
         }
       }
-    steps_dt_.store(dt, std::memory_order_release);
+    modes_dt_.store(dt, std::memory_order_release);
   }
-  return steps_;
+  return lane_modes_;
 }
 
 size_t BeamModel::bytes() const {
-  return segs_.size() * sizeof(BeamSegment) + branches_.size() * sizeof(BeamBranch) + phi_tip_.size() * sizeof(float) +
-         steps_.size() * sizeof(ModeStep) + lane_modes_.size() * sizeof(BeamLaneModes) + lane_steps_.size() * sizeof(BeamLaneStep) +
+  return shapes_.size() * sizeof(BeamSegmentShape) + branches_.size() * sizeof(BeamBranch) +
+         lane_modes_.size() * sizeof(BeamLaneModes) + lane_steps_.size() * sizeof(BeamLaneStep) +
          lane_groups_.size() * (sizeof(BeamLaneGroup) + sizeof(BeamLaneAttach)) + slot_.size() * sizeof(int32_t);
 }
 
@@ -494,11 +490,11 @@ double BeamModel::bytes_per_step() const {
   return double(lane_steps_.size() * sizeof(BeamLaneStep)) +
          groups * double(sizeof(BeamLaneGroup) + sizeof(BeamLaneModes) + sizeof(BeamLaneAttach) +
                          2 * sizeof(BeamLaneState) + 3 * sizeof(BeamLaneLoads)) +
-         double(segs_.size()) * double(sizeof(Quat) + sizeof(Vec3));
+         double(shapes_.size()) * double(sizeof(Quat) + sizeof(Vec3));
 }
 
 BeamSolver::BeamSolver(std::shared_ptr<const BeamModel> model, const Tree& tree) : model_(std::move(model)) {
-  TREESWAY_CHECK(model_->segments().size() == tree.skeleton.size(), "model and tree differ");
+  TREESWAY_CHECK(model_->segment_count() == tree.skeleton.size(), "model and tree differ");
   state_.assign(model_->lane_groups().size(), BeamLaneState{});
   load_.assign(model_->lane_groups().size(), BeamLaneLoads{});
   pose_ = Pose::rest(tree);
@@ -507,7 +503,7 @@ BeamSolver::BeamSolver(std::shared_ptr<const BeamModel> model, const Tree& tree)
 
 void BeamSolver::set_external_loads(std::vector<ExternalLoad> loads) {
   for (const auto& l : loads)
-    TREESWAY_CHECK(l.segment >= 0 && size_t(l.segment) < model_->segments().size(), "external load on no segment");
+    TREESWAY_CHECK(l.segment >= 0 && size_t(l.segment) < model_->segment_count(), "external load on no segment");
   external_ = std::move(loads);
   loads_valid_ = false;
 }
@@ -539,7 +535,7 @@ void BeamSolver::pose_groups(int32_t g0, int32_t g1, double dt) {
   a.groups = model_->lane_groups().data();
   a.state = state_.data();
   if (dt > 0.0) {
-    a.modes = model_->lane_modes().data();
+    a.modes = model_->lane_modes_for(dt).data();
     a.dt = static_cast<float>(dt);
   }
   a.lattice.planar = lattice_planar_.data();
@@ -575,26 +571,25 @@ BranchState BeamSolver::branch_state(size_t b) const {
 }
 
 void BeamSolver::add_external_loads() {
-  const BeamSegment* segs = model_->segments().data();
+  const BeamSegmentShape* shapes = model_->segment_shapes().data();
   const auto& brs = model_->branches();
   const Quat* rot = pose_.rotation.data();
   const Vec3* base = pose_.base.data();
   if (!external_.empty()) {
-    const auto& phit = model_->phi_tip();
     for (const ExternalLoad& e : external_) {
       const size_t i = size_t(e.segment);
       // The branch of segment i: find by range (cold path).
       size_t b = 0;
       while (b + 1 < brs.size() && !(int32_t(i) >= brs[b].first && int32_t(i) < brs[b].first + brs[b].count)) ++b;
       const BeamBranch& br = brs[b];
-      const BeamSegment& sg = segs[i];
+      const BeamSegmentShape& sg = shapes[i];
       Vec3 ex, ey, ez;
       axes(rot[i], ex, ey, ez);
       float phi[2];
       for (int j = 0; j < 2; ++j) {
         // Quadratic through base (previous tip), midpoint and tip.
-        const float p0 = int32_t(i) == br.first ? 0.0f : phit[2 * (i - 1) + j];
-        const float pm = sg.phi[j], p1 = phit[2 * i + j], u = std::clamp(e.at, 0.0f, 1.0f);
+        const float p0 = int32_t(i) == br.first ? 0.0f : shapes[i - 1].phi_tip[j];
+        const float pm = sg.phi_mid[j], p1 = sg.phi_tip[j], u = std::clamp(e.at, 0.0f, 1.0f);
         phi[j] = p0 * (2 * u - 1) * (u - 1) + pm * 4 * u * (1 - u) + p1 * u * (2 * u - 1);
       }
       const int32_t slot = model_->branch_slots()[b];
@@ -636,7 +631,6 @@ void BeamSolver::gather_children() {
 }
 
 void BeamSolver::step(double t, double dt, const WindSampler& wind) {
-  model_->steps_for(dt);  // the transitions for this dt (BeamModel::lane_modes)
   const double tm = t + 0.5 * dt;
   // (t + dt) + dt/2 of the last step and t + dt/2 now differ only by rounding.
   if (!loads_valid_ || std::abs(loads_time_ - tm) > 1e-9 * std::max(1.0, std::abs(tm))) {

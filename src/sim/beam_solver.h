@@ -19,20 +19,23 @@
 
 namespace treesway::sim {
 
-/// Per segment (cold since the lane kernels, sim/beam_kernel.h, read BeamLaneStep instead):
-/// external loads and tests use it.
-struct alignas(64) BeamSegment {
+/// Per segment, while the model is built: what its lane step (BeamLaneStep) is filled from.
+struct BeamSegment {
   Quat rel;          ///< rest rotation relative to its predecessor's frame
   Vec3 off;          ///< base offset in the predecessor's frame (rest), m
   float half_len;    ///< m
   float dslope[2];   ///< mode slope at this midpoint minus at the previous midpoint (rad per unit q)
   float phi[2];      ///< mode shape value at the midpoint (m per unit q)
   float drag_k;      ///< bark: 0.5 rho C_D (2 R L): force = drag_k |w| w, kg/m
-  int32_t pred;      ///< predecessor segment (-1 for the trunk's base)
   float leaf_k;      ///< leaves on it: force = leaf_k |w| w / (1 + |w| / U_r), kg/m
-  float pad;
 };
-static_assert(sizeof(BeamSegment) == 64, "one cache line per segment");
+
+/// Per segment, kept for external loads (cold): where along a branch's modes it sits.
+struct BeamSegmentShape {
+  float half_len;    ///< m
+  float phi_mid[2];  ///< mode shape values at the midpoint
+  float phi_tip[2];  ///< and at the tip
+};
 
 /// Exact zero-order-hold transition of a unit-mass oscillator q'' + 2 zeta w q' + w^2 q = f.
 struct ModeStep {
@@ -58,10 +61,9 @@ class BeamModel {
  public:
   BeamModel(const Tree& tree, const WoodParams& wood, const SimParams& sim);
 
-  const std::vector<BeamSegment>& segments() const { return segs_; }
+  size_t segment_count() const { return shapes_.size(); }
+  const std::vector<BeamSegmentShape>& segment_shapes() const { return shapes_; }
   const std::vector<BeamBranch>& branches() const { return branches_; }
-  /// Mode shape values at each segment's tip (cold; for external loads).
-  const std::vector<float>& phi_tip() const { return phi_tip_; }  // 2 per segment
   double zeta() const { return zeta_; }
   float max_bend() const { return max_bend_; }
   Vec3 box_lo() const { return box_lo_; }
@@ -78,10 +80,8 @@ class BeamModel {
   const std::vector<std::pair<int32_t, int32_t>>& level_groups() const { return level_groups_; }
   /// Per branch: its lane, group * kLanes + lane.
   const std::vector<int32_t>& branch_slots() const { return slot_; }
-  /// The transitions for dt (2 per branch), computed once per dt; thread-safe.
-  const std::vector<ModeStep>& steps_for(double dt) const;
-  /// The same transitions per lane group (valid after steps_for(dt) for the same dt).
-  const std::vector<BeamLaneModes>& lane_modes() const { return lane_modes_; }
+  /// The modal transitions for dt per lane group, computed once per dt; thread-safe.
+  const std::vector<BeamLaneModes>& lane_modes_for(double dt) const;
   size_t bytes() const;
   /// Bytes one solver step moves for one instance (the memory-traffic model of the
   /// benchmarks): every lane step read once, each group's modes, attachment, state (read and
@@ -90,9 +90,8 @@ class BeamModel {
   double bytes_per_step() const;
 
  private:
-  std::vector<BeamSegment> segs_;
+  std::vector<BeamSegmentShape> shapes_;
   std::vector<BeamBranch> branches_;
-  std::vector<float> phi_tip_;
   double zeta_ = 0.05;
   float max_bend_ = 0.4f;
   Vec3 box_lo_{0.0f}, box_hi_{1.0f};
@@ -103,10 +102,9 @@ class BeamModel {
   std::vector<BeamLaneAttach> lane_attach_;
   std::vector<std::pair<int32_t, int32_t>> level_groups_;
   std::vector<int32_t> slot_;
-  void build_lane_groups(const Skeleton& sk);
+  void build_lane_groups(const Skeleton& sk, const std::vector<BeamSegment>& segs);
   mutable std::mutex mutex_;
-  mutable std::atomic<double> steps_dt_{-1.0};
-  mutable std::vector<ModeStep> steps_;
+  mutable std::atomic<double> modes_dt_{-1.0};
   mutable std::vector<BeamLaneModes> lane_modes_;
 };
 

@@ -46,7 +46,7 @@ struct alignas(64) BeamLaneState {
   float v[4][kLanes];
 };
 
-/// The modal step of a lane group's branches for one dt (BeamModel::steps_for): the exact
+/// The modal step of a lane group's branches for one dt (BeamModel::lane_modes_for): the exact
 /// zero-order-hold transition of each of the two modes (index 0, 1), structure-of-arrays.
 /// Empty lanes are all zero.
 struct alignas(32) BeamLaneModes {

@@ -308,7 +308,7 @@ void Scene::step(double dt, int threads) {
   auto& inst = impl_->instances;
   // Prepare the per-dt tables serially, so the parallel part only reads shared data.
   for (auto& tp : impl_->templates)
-    if (tp.beam) tp.beam->steps_for(dt);
+    if (tp.beam) tp.beam->lane_modes_for(dt);
   if (inst.size() >= size_t(nt) || nt <= 1) {
     parallel_for(inst.size(), nt, [&](size_t b, size_t e) {
       for (size_t i = b; i < e; ++i) impl_->step_tree(inst[i], dt, 1);

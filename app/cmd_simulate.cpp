@@ -57,14 +57,7 @@ int longest_lateral(const Skeleton& s) {
 // Largest bend of any segment relative to its rest orientation to its predecessor, degrees.
 double max_bend_deg(const Skeleton& s, const Pose& p) {
   double worst = 0.0;
-  for (size_t i = 0; i < s.size(); ++i) {
-    const int32_t j = s.parent[i];
-    const Quat rest_rel = j >= 0 ? glm::conjugate(s.rotation[j]) * s.rotation[i] : s.rotation[i];
-    const Quat pose_rel = j >= 0 ? glm::conjugate(p.rotation[j]) * p.rotation[i] : p.rotation[i];
-    const Quat d = glm::conjugate(rest_rel) * pose_rel;
-    const double w = std::min(1.0, std::abs(double(d.w)) / std::max(1e-12, double(glm::length(d))));
-    worst = std::max(worst, 2.0 * std::acos(w));
-  }
+  for (size_t i = 0; i < s.size(); ++i) worst = std::max(worst, segment_bend_rad(s, p, i));
   return degrees(worst);
 }
 

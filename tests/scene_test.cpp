@@ -350,12 +350,7 @@ TEST(PresetBreeze, NoSegmentBendsMoreThan15DegreesAt5MetresPerSecond) {
       if (k < 15 * 30 || k % 5) continue;  // 15 s to settle, then the next 10 s
       const Pose& pose = s.pose(0);
       for (size_t i = 0; i < sk.size(); ++i) {
-        const int32_t j = sk.parent[i];
-        const Quat rest = j >= 0 ? glm::conjugate(sk.rotation[j]) * sk.rotation[i] : sk.rotation[i];
-        const Quat now = j >= 0 ? glm::conjugate(pose.rotation[j]) * pose.rotation[i] : pose.rotation[i];
-        const Quat dq = glm::conjugate(rest) * now;
-        const double w = std::min(1.0, std::abs(double(dq.w)) / std::max(1e-12, double(glm::length(dq))));
-        const double deg = 2.0 * std::acos(w) * 180.0 / kPi;
+        const double deg = degrees(segment_bend_rad(sk, pose, i));
         if (deg > worst) worst = deg, worst_i = i;
       }
     }

@@ -1,5 +1,8 @@
 #include "treesway/tree/skeleton.h"
 
+#include <algorithm>
+#include <cmath>
+
 #include "treesway/sim/pose.h"
 
 namespace treesway {
@@ -29,6 +32,16 @@ Pose Pose::rest(const Tree& tree) {
   p.base = tree.skeleton.base;
   p.leaf_rotation.assign(tree.leaves.segment.size(), Quat(1.0f, 0.0f, 0.0f, 0.0f));
   return p;
+}
+
+double segment_bend_rad(const Skeleton& rest, const Pose& pose, size_t i) {
+  const int32_t j = rest.parent[i];
+  const Quat rest_rel = j >= 0 ? glm::conjugate(rest.rotation[j]) * rest.rotation[i] : rest.rotation[i];
+  const Quat pose_rel = j >= 0 ? glm::conjugate(pose.rotation[j]) * pose.rotation[i] : pose.rotation[i];
+  const Quat d = glm::conjugate(rest_rel) * pose_rel;
+  // |w| / |q| rather than w: the chained rotations are unit only to rounding.
+  const double w = std::min(1.0, std::abs(double(d.w)) / std::max(1e-12, double(glm::length(d))));
+  return 2.0 * std::acos(w);
 }
 
 Mat4 segment_skin_matrix(const Skeleton& rest, const Pose& pose, size_t i) {

@@ -21,6 +21,10 @@ struct Pose {
 /// Skinning transform of segment i: maps a rest-pose world point to its posed world point:
 /// T(pose.base) * R(pose.rotation) * R(rest.rotation)^-1 * T(-rest.base).
 Mat4 segment_skin_matrix(const Skeleton& rest, const Pose& pose, size_t i);
+/// How far segment i is bent from rest, radians: the angle of its rotation relative to its
+/// parent segment in `pose` against the same relative rotation at rest (the trunk's base
+/// segment: against its rest orientation).
+double segment_bend_rad(const Skeleton& rest, const Pose& pose, size_t i);
 /// World transform of leaf i's model frame in `pose` (includes its size as a uniform scale).
 Mat4 leaf_world_matrix(const Tree& tree, const Pose& pose, size_t i);
 

@@ -29,15 +29,6 @@ namespace {
 
 constexpr int kSub = 16;  // sub-steps per segment for the shape-function integrals (even)
 
-inline void axes(const Quat& q, Vec3& ex, Vec3& ey, Vec3& ez) {
-  const float xx = q.x * q.x, yy = q.y * q.y, zz = q.z * q.z;
-  const float xy = q.x * q.y, xz = q.x * q.z, yz = q.y * q.z;
-  const float wx = q.w * q.x, wy = q.w * q.y, wz = q.w * q.z;
-  ex = Vec3(1.0f - 2.0f * (yy + zz), 2.0f * (xy + wz), 2.0f * (xz - wy));
-  ey = Vec3(2.0f * (xy - wz), 1.0f - 2.0f * (xx + zz), 2.0f * (yz + wx));
-  ez = Vec3(2.0f * (xz + wy), 2.0f * (yz - wx), 1.0f - 2.0f * (xx + yy));
-}
-
 // Bending moment along a cantilever grid for a distributed load mu (per length) and point
 // loads pm at grid nodes: M(s) = int_s^L (s' - s) mu ds' + sum_{s_k > s} pm_k (s_k - s).
 // `pmom` holds concentrated moments at nodes (they act on every section below the node).
@@ -583,8 +574,8 @@ void BeamSolver::add_external_loads() {
       while (b + 1 < brs.size() && !(int32_t(i) >= brs[b].first && int32_t(i) < brs[b].first + brs[b].count)) ++b;
       const BeamBranch& br = brs[b];
       const BeamSegmentShape& sg = shapes[i];
-      Vec3 ex, ey, ez;
-      axes(rot[i], ex, ey, ez);
+      const Mat3 frame = glm::mat3_cast(rot[i]);  // columns: the segment's x, y, z directions
+      const Vec3 ex = frame[0], ey = frame[1];
       float phi[2];
       for (int j = 0; j < 2; ++j) {
         // Quadratic through base (previous tip), midpoint and tip.

@@ -19,11 +19,8 @@ using namespace treesway::sim;
 
 namespace {
 
-constexpr float kL = 10.0f, kR = 0.1f;
-constexpr double kE = 1.0e10, kRho = 800.0;
-
-double ei() { return kE * kPi * std::pow(double(kR), 4) / 4.0; }
-double rho_a() { return kRho * kPi * double(kR) * kR; }
+using namespace simtest::cantilever;
+using simtest::kCalm;
 
 struct Rig {
   Tree tree;
@@ -45,7 +42,6 @@ struct Rig {
   }
 };
 
-const WindSampler kCalm = [](double, WindLattice& l) { std::fill(l.v.begin(), l.v.end(), Vec3(0.0f)); };
 
 class BeamTheory : public ::testing::TestWithParam<int> {};
 

@@ -2,12 +2,28 @@
 // beam-theory reference) and a simple branched tree, independent of the IFS generator.
 #pragma once
 
+#include <algorithm>
 #include <cmath>
 
+#include "sim/wind_lattice.h"
 #include "treesway/core/rng.h"
 #include "treesway/tree/skeleton.h"
 
 namespace treesway::simtest {
+
+/// The beam-theory reference cantilever (tests/beam_test.cpp, anchorage_test.cpp): 10 m long,
+/// radius 0.1 m, E = 1e10 Pa, 800 kg/m^3, and its E I and mass per length.
+namespace cantilever {
+inline constexpr float kL = 10.0f, kR = 0.1f;
+inline constexpr double kE = 1.0e10, kRho = 800.0;
+inline double ei() { return kE * kPi * std::pow(double(kR), 4) / 4.0; }
+inline double rho_a() { return kRho * kPi * double(kR) * kR; }
+}  // namespace cantilever
+
+/// Still air on every lattice point.
+inline const sim::WindSampler kCalm = [](double, sim::WindLattice& l) {
+  std::fill(l.v.begin(), l.v.end(), Vec3(0.0f));
+};
 
 /// A straight vertical trunk of `n` equal segments, total length `length`, radius `radius`.
 inline Tree straight_trunk(int n, float length, float radius, float tip_radius = -1.0f) {

@@ -120,8 +120,7 @@ void LeafSolver::step(double t_end, double dt, const WindLattice& lattice, Pose&
   while (k * L < b1) {
     const int lo = int(std::max(b0 - k * L, int64_t{0})), hi = int(std::min(b1 - k * L, L));
     if (simd && lo == 0 && hi == kLanes) {
-      int64_t k_end = k + 1;
-      while ((k_end + 1) * L <= b1) ++k_end;
+      const int64_t k_end = b1 / L;  // every whole block from k on
       if (level == SimdLevel::Avx512)
         leaf_step_blocks_avx512(a, k, k_end);
       else

@@ -3,6 +3,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -74,26 +75,222 @@ TEST(BarkMesh, ValidForEveryPreset) {
   }
 }
 
-TEST(BarkMesh, TubesFollowTheSkeleton) {
-  const Tree t = generate_tree(load_preset("maple"), 4);
-  const Skeleton& sk = t.skeleton;
-  const Mesh m = build_bark_mesh(sk);
-  std::vector<int> seen(sk.size(), 0);
-  for (const MeshVertex& v : m.vertices) {
-    // Every vertex lies on its segment's (or, at a joint, its parent's) surface: its
-    // distance to the segment axis is the segment's radius there.
-    const size_t s = v.segment;
-    const Vec3 rel = v.position - sk.base[s];
-    const float along = glm::dot(rel, sk.axis(s));
-    const float dist = glm::length(rel - along * sk.axis(s));
-    // Joint rings bisect the bend between two segments, so they lean by half the bend angle.
-    const float lean = 0.5f * sk.radius_base[s] + 1e-4f;
-    ASSERT_GE(along, -lean);
-    ASSERT_LE(along, sk.length[s] + lean);
-    ASSERT_NEAR(dist, std::max(sk.radius_base[s], sk.radius_tip[s]), 0.5f * sk.radius_base[s] + 1e-3f);
-    ++seen[s];
+namespace {
+
+/// The skeleton's radius of segment s at fraction f (0 base .. 1 tip).
+float skeleton_radius(const Skeleton& sk, size_t s, float f) {
+  return sk.radius_base[s] + (sk.radius_tip[s] - sk.radius_base[s]) * std::clamp(f, 0.0f, 1.0f);
+}
+
+/// Rings grouped by the branch whose list they are in, in order from base to tip.
+std::vector<std::vector<BarkRing>> rings_by_branch(const Skeleton& sk, const std::vector<BarkRing>& rings) {
+  std::vector<std::vector<BarkRing>> by(sk.branches.size());
+  for (const BarkRing& r : rings) by[r.branch].push_back(r);
+  return by;
+}
+
+bool at_parent_tip(const Skeleton& sk, const Branch& br) {
+  if (br.parent_branch < 0) return false;
+  const Branch& p = sk.branches[size_t(br.parent_branch)];
+  return br.parent_segment == p.first_segment + p.segment_count - 1 && br.attach >= 0.999f;
+}
+
+// The oak (sympodial take-overs) and the maple (forks), a few seeds each.
+const char* const kJoinPresets[] = {"oak", "maple"};
+
+}  // namespace
+
+TEST(BarkMesh, RingsDescribeEveryVertex) {
+  for (const char* name : kJoinPresets) {
+    const Tree t = generate_tree(load_preset(name), 4);
+    const Skeleton& sk = t.skeleton;
+    const BarkMeshOptions o;
+    const Mesh m = build_bark_mesh(sk, o);
+    const std::vector<BarkRing> rings = bark_mesh_rings(sk, o);
+    std::vector<int> covered(m.vertices.size(), 0), seen(sk.size(), 0);
+    for (const BarkRing& r : rings) {
+      ASSERT_LT(r.segment, sk.size());
+      ASSERT_NEAR(glm::length(r.axis), 1.0f, 1e-4f);
+      ASSERT_NEAR(glm::dot(r.axis, r.x), 0.0f, 1e-4f);
+      // The ring sits on its segment's axis (a fork's sunk ring before its base).
+      const Vec3 rel = r.center - sk.base[r.segment];
+      const float along = glm::dot(rel, sk.axis(r.segment));
+      ASSERT_LT(glm::length(rel - along * sk.axis(r.segment)), 1e-4f + 1e-4f * sk.length[r.segment]);
+      ASSERT_LE(along, sk.length[r.segment] * 1.0001f + 1e-5f);
+      if (r.shared) continue;
+      const Vec3 y = glm::cross(r.axis, r.x);
+      for (uint32_t k = 0; k <= r.radial; ++k) {
+        const uint32_t i = r.first_vertex + k;
+        ASSERT_LT(i, m.vertices.size());
+        ++covered[i];
+        const MeshVertex& v = m.vertices[i];
+        const float a = 2.0f * kPiF * float(k) / float(r.radial);
+        const Vec3 want = r.center + r.radius * (std::cos(a) * r.x + std::sin(a) * y);
+        ASSERT_LT(glm::length(v.position - want), 1e-4f * (1.0f + r.radius)) << name;
+        ASSERT_EQ(v.segment, r.segment);
+        ASSERT_EQ(v.weight, r.weight);
+        ASSERT_EQ(v.uv.y, r.v);
+        ASSERT_FLOAT_EQ(v.uv.x, float(o.uv_repeats_around) * float(k) / float(r.radial));
+        ++seen[v.segment];
+      }
+    }
+    for (size_t i = 0; i < covered.size(); ++i) ASSERT_EQ(covered[i], 1) << name << ": vertex " << i;
+    for (size_t s = 0; s < sk.size(); ++s) ASSERT_GT(seen[s], 0) << name << ": segment without vertices: " << s;
   }
-  for (size_t s = 0; s < sk.size(); ++s) ASSERT_GT(seen[s], 0) << "segment without vertices: " << s;
+}
+
+// A take-over (sympodial shoot, a fork's thicker arm) goes on from its parent's tip ring, the
+// same vertices, and every other child at the tip starts at the parent's tip radius: no step.
+// Along every branch the surface never steps either: the radius changes by at most 1 m per m
+// between neighbouring rings (a 45 degree cone; the presets' tapers stay far below that).
+TEST(BarkMesh, RadiusContinuousThroughTakeOversAndForks) {
+  for (const char* name : kJoinPresets) {
+    for (uint64_t seed : {1u, 7u}) {
+      const Tree t = generate_tree(load_preset(name), seed);
+      const Skeleton& sk = t.skeleton;
+      const auto by = rings_by_branch(sk, bark_mesh_rings(sk));
+      size_t takeovers = 0, forks = 0;
+      for (size_t b = 0; b < sk.branches.size(); ++b) {
+        const Branch& br = sk.branches[b];
+        const std::vector<BarkRing>& rs = by[b];
+        ASSERT_GE(rs.size(), 2u);
+        if (at_parent_tip(sk, br)) {
+          const auto ps = size_t(br.parent_segment);
+          const float r_tip = sk.radius_tip[ps];
+          EXPECT_NEAR(rs.front().radius, r_tip, 1e-3f * r_tip) << name << " branch " << b;
+          if (rs.front().shared) {
+            ++takeovers;
+            const BarkRing& parent_tip = by[size_t(br.parent_branch)].back();
+            EXPECT_EQ(rs.front().first_vertex, parent_tip.first_vertex);
+            EXPECT_EQ(rs.front().radius, parent_tip.radius);
+            EXPECT_EQ(rs.front().v, parent_tip.v);
+            EXPECT_EQ(parent_tip.segment, uint32_t(br.first_segment));  // skinned half to the shoot
+            EXPECT_EQ(parent_tip.weight, 0.5f);
+          } else {
+            ++forks;
+          }
+        }
+        for (size_t j = 0; j + 1 < rs.size(); ++j) {
+          const float d = glm::length(rs[j + 1].center - rs[j].center);
+          ASSERT_GT(d, 0.0f) << name << " branch " << b << " ring " << j;
+          EXPECT_LE(std::abs(rs[j + 1].radius - rs[j].radius), 1.0f * d) << name << " branch " << b << " ring " << j;
+        }
+        // Seen from its base to its tip a branch only narrows (taper, collar, take-over blend).
+        for (size_t j = 0; j + 1 < rs.size(); ++j)
+          EXPECT_LE(rs[j + 1].radius, rs[j].radius * (1.0f + 1e-5f)) << name << " branch " << b << " ring " << j;
+      }
+      if (std::string(name) == "oak") EXPECT_GT(takeovers, 100u) << "sympodial: a take-over at every shoot's tip";
+      if (std::string(name) == "maple") {
+        EXPECT_GT(takeovers, 20u);
+        EXPECT_GT(forks, 20u) << "dichotomous: the second arm of every fork";
+      }
+    }
+  }
+}
+
+// No bands at the segments: along a branch every ring is written once, so neighbouring
+// segments share the joint ring's vertices (one normal, one v per spot), and the normals of
+// neighbouring rings differ only by the bend and the change of taper between them.
+TEST(BarkMesh, NormalsContinuousAcrossSegments) {
+  for (const char* name : kJoinPresets) {
+    const Tree t = generate_tree(load_preset(name), 3);
+    const Skeleton& sk = t.skeleton;
+    const Mesh m = build_bark_mesh(sk);
+    const auto by = rings_by_branch(sk, bark_mesh_rings(sk));
+    size_t checked = 0;
+    for (size_t b = 0; b < sk.branches.size(); ++b) {
+      const std::vector<BarkRing>& rs = by[b];
+      for (size_t j = 0; j + 1 < rs.size(); ++j) {
+        const BarkRing &ra = rs[j], &rb = rs[j + 1];
+        if (ra.radial != rb.radial) continue;  // the zipper from a parent's tip ring
+        const float bend = std::acos(std::clamp(glm::dot(ra.axis, rb.axis), -1.0f, 1.0f));
+        const float dtaper = std::abs(std::atan(ra.slope) - std::atan(rb.slope));
+        for (uint32_t k = 0; k < ra.radial; ++k) {
+          const Vec3 na = m.vertices[ra.first_vertex + k].normal, nb = m.vertices[rb.first_vertex + k].normal;
+          const float turn = std::acos(std::clamp(glm::dot(na, nb), -1.0f, 1.0f));
+          ASSERT_LE(turn, bend + dtaper + 0.02f) << name << " branch " << b << " ring " << j << " vertex " << k;
+          ++checked;
+        }
+      }
+      // Joint rings are shared: a branch of s segments has 2 s + 1 rings along it (a fork one
+      // more, its sunk base ring; a collar its collar rings), never a doubled joint.
+      for (size_t j = 0; j + 1 < rs.size(); ++j)
+        ASSERT_GT(glm::length(rs[j + 1].center - rs[j].center), 0.0f);
+    }
+    EXPECT_GT(checked, m.vertices.size() / 2) << name;
+  }
+}
+
+// Bark texture: v grows along every branch by arc length over circumference (square texels,
+// no stretching on thin twigs or at forks) and goes on through take-overs without a jump.
+TEST(BarkMesh, TextureVContinuousAndSquareAlongBranches) {
+  for (const char* name : kJoinPresets) {
+    const Tree t = generate_tree(load_preset(name), 5);
+    const Skeleton& sk = t.skeleton;
+    BarkMeshOptions o;
+    o.uv_repeats_around = 2;
+    const auto by = rings_by_branch(sk, bark_mesh_rings(sk, o));
+    for (size_t b = 0; b < sk.branches.size(); ++b) {
+      const std::vector<BarkRing>& rs = by[b];
+      for (size_t j = 0; j + 1 < rs.size(); ++j) {
+        const float d = glm::length(rs[j + 1].center - rs[j].center);
+        const float dv = rs[j + 1].v - rs[j].v;
+        ASSERT_GT(dv, 0.0f) << name << " branch " << b << " ring " << j;
+        // Texels square: dv per metre times the circumference is the repeats around.
+        const float want = 2.0f * d / (2.0f * kPiF * 0.5f * (rs[j].radius + rs[j + 1].radius));
+        // Bent joints make the centre distance a little shorter than the arc length.
+        ASSERT_NEAR(dv, want, 0.02f * want) << name << " branch " << b << " ring " << j;
+      }
+      // A fork's arm starts where its parent's bark ends (at the parent's tip, l = 0).
+      const Branch& br = sk.branches[b];
+      if (at_parent_tip(sk, br) && !rs.front().shared) {
+        const BarkRing& parent_tip = by[size_t(br.parent_branch)].back();
+        const BarkRing& at_base = rs[1];  // after the sunk ring: the ring at the arm's base
+        EXPECT_NEAR(at_base.v, parent_tip.v, 1e-3f * (1.0f + parent_tip.v)) << name << " branch " << b;
+      }
+    }
+  }
+}
+
+// Side branches: the base ring lies inside the parent (no gap where the limb goes in), the
+// collar swells the base by up to collar_flare but never past the parent's radius.
+TEST(BarkMesh, CollarsBlendIntoTheParent) {
+  for (const char* name : kJoinPresets) {
+    const Tree t = generate_tree(load_preset(name), 2);
+    const Skeleton& sk = t.skeleton;
+    const BarkMeshOptions o;
+    const Mesh m = build_bark_mesh(sk, o);
+    const auto by = rings_by_branch(sk, bark_mesh_rings(sk, o));
+    size_t collars = 0;
+    for (size_t b = 1; b < sk.branches.size(); ++b) {
+      const Branch& br = sk.branches[b];
+      if (at_parent_tip(sk, br)) continue;
+      const auto ps = size_t(br.parent_segment), cs = size_t(br.first_segment);
+      const float r_p = skeleton_radius(sk, ps, br.attach), r_c = sk.radius_base[cs];
+      const std::vector<BarkRing>& rs = by[b];
+      // The base ring, inside the parent's tube within 0.1 % of its radius.
+      const BarkRing& base = rs.front();
+      for (uint32_t k = 0; k <= base.radial; ++k) {
+        const Vec3 rel = m.vertices[base.first_vertex + k].position - sk.base[ps];
+        const float along = glm::dot(rel, sk.axis(ps));
+        const float dist = glm::length(rel - along * sk.axis(ps));
+        ASSERT_LE(dist, std::max(r_p, r_c) * 1.001f + 1e-6f) << name << " branch " << b;
+      }
+      float widest = 0.0f;
+      for (const BarkRing& r : rs) widest = std::max(widest, r.radius);
+      ASSERT_LE(widest, std::max(r_p, r_c) * 1.0001f + 1e-6f) << name << " branch " << b;
+      if (r_c >= o.collar_min_radius_m && r_p > r_c * (1.0f + o.collar_flare)) {
+        // The collar: the full flare at the base, gone again within the branch.
+        EXPECT_NEAR(widest, r_c * (1.0f + o.collar_flare), 1e-3f * r_c) << name << " branch " << b;
+        EXPECT_LT(rs.back().radius, r_c) << name << " branch " << b;
+        ++collars;
+      }
+    }
+    EXPECT_GT(collars, 10u) << name;
+    BarkMeshOptions none = o;
+    none.collar_flare = 0.0f;
+    EXPECT_LT(bark_mesh_sizes(sk, none).vertices, bark_mesh_sizes(sk, o).vertices);
+  }
 }
 
 TEST(BarkMesh, FewerRadialSegmentsOnTwigsAndJointWeights) {

@@ -253,7 +253,7 @@ TEST(BarkMesh, TextureVContinuousAndSquareAlongBranches) {
 }
 
 // Side branches: the base ring lies inside the parent (no gap where the limb goes in), the
-// collar swells the base by up to collar_flare but never past the parent's radius.
+// collar swells the base by collar_flare (1 - r_child / r_parent), never past the parent.
 TEST(BarkMesh, CollarsBlendIntoTheParent) {
   for (const char* name : kJoinPresets) {
     const Tree t = generate_tree(load_preset(name), 2);
@@ -279,9 +279,9 @@ TEST(BarkMesh, CollarsBlendIntoTheParent) {
       float widest = 0.0f;
       for (const BarkRing& r : rs) widest = std::max(widest, r.radius);
       ASSERT_LE(widest, std::max(r_p, r_c) * 1.0001f + 1e-6f) << name << " branch " << b;
-      if (r_c >= o.collar_min_radius_m && r_p > r_c * (1.0f + o.collar_flare)) {
+      if (r_c >= o.collar_min_radius_m && r_p > r_c) {
         // The collar: the full flare at the base, gone again within the branch.
-        EXPECT_NEAR(widest, r_c * (1.0f + o.collar_flare), 1e-3f * r_c) << name << " branch " << b;
+        EXPECT_NEAR(widest, r_c * (1.0f + o.collar_flare * (1.0f - r_c / r_p)), 1e-3f * r_c) << name << " branch " << b;
         EXPECT_LT(rs.back().radius, r_c) << name << " branch " << b;
         ++collars;
       }

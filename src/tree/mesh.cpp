@@ -164,7 +164,7 @@ void plan_branch(const Skeleton& sk, const Roles& roles, const BarkMeshOptions& 
   }
   const bool collar = has_collar(sk, br, start, o);
   if (collar) {
-    // The collar: the child's base swells by collar_flare (never past the parent's radius).
+    // The collar: the child's base swells (never past the parent's radius).
     // The swell is whole where the underside of the swollen tube leaves the parent's surface
     // and shrinks to nothing half a parent radius beyond where the top of the plain tube
     // leaves it: a fillet under the branch, a narrow ridge above it (as on real trees).
@@ -172,7 +172,9 @@ void plan_branch(const Skeleton& sk, const Roles& roles, const BarkMeshOptions& 
     const float r_p = sk.radius_base[ps] + (sk.radius_tip[ps] - sk.radius_base[ps]) * br.attach;
     const float cos_a = std::abs(glm::dot(sk.axis(ps), sk.axis(first)));
     const float sin_a = std::max(std::sqrt(std::max(0.0f, 1.0f - cos_a * cos_a)), 0.34f);
-    prof.flare = std::max(0.0f, std::min(r_c * o.collar_flare, std::max(r_p, r_c) - r_c));
+    // A limb nearly as thick as its parent swells less (its collar would be as wide as the
+    // parent): the flare scales with 1 - r_child / r_parent.
+    prof.flare = std::max(0.0f, r_c * o.collar_flare * (1.0f - r_c / std::max(r_p, 1e-9f)));
     const float lo = std::max(0.0f, (r_p - (r_c + prof.flare) * cos_a) / sin_a);
     const float hi = (r_p + r_c * cos_a) / sin_a + 0.5f * r_p;
     prof.collar_at = lo;

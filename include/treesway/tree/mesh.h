@@ -35,12 +35,12 @@ struct BarkMeshOptions {
   /// Bark texture repeats around a branch (u runs 0 .. this). v runs along the branch by arc
   /// length over circumference times this, so texels stay square on trunk and twig alike.
   int uv_repeats_around = 1;
-  /// Branch collar: a side branch's base swells by this fraction of its radius where it leaves
-  /// its parent (never past the parent's radius) and narrows to its own radius over one parent
-  /// radius. 0: no collars.
+  /// Branch collar: a side branch's base swells by this fraction of its radius times
+  /// (1 - its radius / the parent's) where it leaves its parent, and narrows to its own radius
+  /// within about one parent radius beyond. 0: no collars.
   float collar_flare = 0.4f;
   int collar_rings = 3;               ///< extra rings that shape a collar, 0..16
-  float collar_min_radius_m = 0.004f; ///< branches thinner than this at the base get no collar
+  float collar_min_radius_m = 0.01f;  ///< branches thinner than this at the base get no collar
 };
 
 struct MeshSizes {

@@ -1,6 +1,7 @@
 #include "io/config.h"
 
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
@@ -16,12 +17,38 @@ toml::table parse(const std::string& text, const std::string& file) {
   }
 }
 
-toml::table parse_file(const std::string& path) {
+std::string read_input_file(const std::string& path, size_t max_bytes, const std::string& what) {
+  std::error_code ec;
+  const auto st = std::filesystem::status(path, ec);  // follows symbolic links
+  if (ec || !std::filesystem::exists(st))
+    throw InputError("cannot read " + what + " '" + path + "': no such file or not readable");
+  if (std::filesystem::is_directory(st)) throw InputError("'" + path + "' is a directory, not a " + what);
+  if (!std::filesystem::is_regular_file(st))
+    throw InputError("'" + path + "' is not a regular file (a device, pipe or socket); " + what +
+                     "s are read from regular files only");
+  const auto size = std::filesystem::file_size(path, ec);
+  const auto too_big = [&](const std::string& size_text) {
+    return InputError("'" + path + "' is " + size_text + "; a " + what + " may have at most " +
+                      std::to_string(max_bytes) + " bytes (raise the limit with --max-file-size)");
+  };
+  if (!ec && size > max_bytes) throw too_big(std::to_string(size) + " bytes");
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError("cannot read '" + path + "': no such file or not readable");
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return parse(ss.str(), path);
+  if (!in) throw InputError("cannot read " + what + " '" + path + "': not readable");
+  // Read at most max_bytes + 1 whatever the size said: a file that grows while it is read
+  // (or a /proc file that reports size 0) still cannot make us read without end.
+  std::string text;
+  char buf[65536];
+  while (in) {
+    in.read(buf, sizeof buf);
+    text.append(buf, static_cast<size_t>(in.gcount()));
+    if (text.size() > max_bytes) throw too_big("more than " + std::to_string(max_bytes) + " bytes");
+  }
+  if (in.bad()) throw InputError("cannot read " + what + " '" + path + "': read error");
+  return text;
+}
+
+toml::table parse_file(const std::string& path, size_t max_bytes, const std::string& what) {
+  return parse(read_input_file(path, max_bytes, what), path);
 }
 
 Table::Table(const toml::table& table, std::string file, std::string prefix)

@@ -19,8 +19,13 @@ namespace treesway::config {
 
 /// Parses TOML text; syntax errors become InputError "file:line:col: message".
 toml::table parse(const std::string& text, const std::string& file);
-/// Reads and parses a file; a missing or unreadable file is an InputError naming it.
-toml::table parse_file(const std::string& path);
+/// Reads a whole input file as text. Refuses (InputError naming the file) anything that is not
+/// a regular file (directories, devices such as /dev/zero, pipes) and files larger than
+/// `max_bytes` (the message names the --max-file-size flag); `what` names the kind of file
+/// in messages ("tree file", "scene file").
+std::string read_input_file(const std::string& path, size_t max_bytes, const std::string& what);
+/// Reads and parses a file (read_input_file); a missing or unreadable file is an InputError naming it.
+toml::table parse_file(const std::string& path, size_t max_bytes, const std::string& what = "file");
 
 class Table {
  public:

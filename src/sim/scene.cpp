@@ -81,7 +81,7 @@ uint64_t read_seed(config::Table& t, const char* key, uint64_t fallback) {
 }  // namespace
 
 SceneDesc load_scene_file(const std::string& path, const Limits& limits) {
-  const toml::table root = config::parse_file(path);
+  const toml::table root = config::parse_file(path, limits.max_file_bytes, "scene file");
   config::Table t(root, path, "");
   SceneDesc d;
   d.source = path;
@@ -97,7 +97,7 @@ SceneDesc load_scene_file(const std::string& path, const Limits& limits) {
     auto it = cache.find(s.label);
     if (it != cache.end()) return it->second;
     try {
-      TreeParams p = s.is_file ? load_tree_file(s.label) : load_preset(s.label);
+      TreeParams p = s.is_file ? load_tree_file(s.label, limits.max_file_bytes) : load_preset(s.label);
       return cache.emplace(s.label, std::move(p)).first->second;
     } catch (const InputError& e) {
       throw InputError(where, e.what());

@@ -132,13 +132,8 @@ TreeParams parse_tree_params(const std::string& text, const std::string& source_
   return p;
 }
 
-TreeParams load_tree_file(const std::string& path) {
-  std::error_code ec;
-  if (std::filesystem::is_directory(path, ec)) throw InputError("'" + path + "' is a directory, not a tree file");
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError("cannot read tree file '" + path + "': no such file or not readable");
-  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  return parse_tree_params(text, path);
+TreeParams load_tree_file(const std::string& path, size_t max_file_bytes) {
+  return parse_tree_params(config::read_input_file(path, max_file_bytes, "tree file"), path);
 }
 
 static std::string preset_names() {

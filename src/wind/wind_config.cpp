@@ -213,8 +213,8 @@ WindParams parse_wind_table(config::Table& t) {
   return w;
 }
 
-WindParams load_wind_file(const std::string& path) {
-  const toml::table root = config::parse_file(path);
+WindParams load_wind_file(const std::string& path, size_t max_file_bytes) {
+  const toml::table root = config::parse_file(path, max_file_bytes, "wind file");
   const toml::node* node = root.get("wind");
   if (!node) return WindParams{};
   if (!node->is_table()) {

@@ -3,6 +3,7 @@
 #pragma once
 
 #include "io/config.h"
+#include "treesway/core/limits.h"
 #include "treesway/wind/wind_params.h"
 
 namespace treesway {
@@ -14,6 +15,6 @@ WindParams parse_wind_table(config::Table& t);
 
 /// Parses a TOML file holding a [wind] table (other top-level tables are ignored so that a
 /// scene file can be read for its wind alone).
-WindParams load_wind_file(const std::string& path);
+WindParams load_wind_file(const std::string& path, size_t max_file_bytes = Limits{}.max_file_bytes);
 
 }  // namespace treesway

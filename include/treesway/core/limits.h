@@ -15,6 +15,9 @@ struct Limits {
   uint32_t max_image_side = 8192;         ///< pixels, width or height (--max-image-side)
   size_t max_points = 100'000'000;        ///< chaos-game points (--max-points)
   double max_duration_s = 24.0 * 3600.0;  ///< simulated seconds (--max-duration)
+  /// Largest input file read (tree, scene and wind TOML files), bytes (--max-file-size).
+  /// Only regular files are read at all: a device such as /dev/zero or a pipe is refused.
+  size_t max_file_bytes = 16u << 20;
 };
 
 }  // namespace treesway

@@ -55,7 +55,8 @@ std::vector<PresetInfo> list_presets();
 /// Loads a preset by name. Unknown names are an InputError listing the known ones.
 TreeParams load_preset(const std::string& name);
 /// Loads a tree description file (TOML, docs/tree-format.md); errors name file:line and key.
-TreeParams load_tree_file(const std::string& path);
+/// Only a regular file of at most `max_file_bytes` is read (else an InputError naming it).
+TreeParams load_tree_file(const std::string& path, size_t max_file_bytes = Limits{}.max_file_bytes);
 /// Parses tree description text; `source_name` is used in error messages.
 TreeParams parse_tree_params(const std::string& text, const std::string& source_name);
 

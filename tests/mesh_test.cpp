@@ -208,6 +208,44 @@ TEST(ObjExport, WritesObjMtlAndTexturesThatAgree) {
     EXPECT_EQ(e.path().filename().string().find(".tmp"), std::string::npos) << "temporary file left behind";
 }
 
+// +y up by default (as OBJ readers and glTF take it): the tree stands along +y; ObjUp::Z
+// keeps the tree's own +z-up frame. The same vertex in both files: (x, y, z) -> (x, z, -y).
+TEST(ObjExport, YUpByDefaultZUpOnRequest) {
+  TempDir dir;
+  const Tree t = generate_tree(load_preset("birch"), 1);
+  const Mesh bark = build_bark_mesh(t.skeleton);
+  (void)write_obj(dir.path / "y.obj", bark, nullptr, {});
+  (void)write_obj(dir.path / "z.obj", bark, nullptr, {}, ObjUp::Z);
+  auto vertices = [](const std::string& text) {
+    std::vector<Vec3> out;
+    std::istringstream lines(text);
+    std::string line;
+    while (std::getline(lines, line))
+      if (line.rfind("v ", 0) == 0) {
+        std::istringstream ls(line.substr(2));
+        Vec3 v;
+        ls >> v.x >> v.y >> v.z;
+        out.push_back(v);
+      }
+    return out;
+  };
+  const std::string ytext = read(dir.path / "y.obj"), ztext = read(dir.path / "z.obj");
+  EXPECT_NE(ytext.find("+y up"), std::string::npos);
+  EXPECT_NE(ztext.find("+z up"), std::string::npos);
+  const auto vy = vertices(ytext), vz = vertices(ztext);
+  ASSERT_EQ(vy.size(), bark.vertices.size());
+  ASSERT_EQ(vz.size(), vy.size());
+  float top_y = -1e9f, top_z = -1e9f;
+  for (size_t i = 0; i < vy.size(); ++i) {
+    EXPECT_NEAR(vy[i].x, vz[i].x, 1e-5f);
+    EXPECT_NEAR(vy[i].y, vz[i].z, 1e-5f);
+    EXPECT_NEAR(vy[i].z, -vz[i].y, 1e-5f);
+    top_y = std::max(top_y, vy[i].y), top_z = std::max(top_z, vz[i].z);
+  }
+  EXPECT_GT(top_y, 2.0f);  // the tree is metres tall along +y
+  EXPECT_FLOAT_EQ(top_y, top_z);
+}
+
 TEST(ObjExport, UnwritablePathLeavesNothing) {
   const Tree t = generate_tree(load_preset("birch"), 1);
   const Mesh bark = build_bark_mesh(t.skeleton);

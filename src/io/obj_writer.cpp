@@ -36,9 +36,13 @@ void put3(std::string& s, const char* tag, Vec3 v) {
   s += '\n';
 }
 
-void append_mesh(std::string& s, const Mesh& m, uint64_t base) {
+// The tree frame (+z up) to the file's axes: +y up turns it -90 degrees about +x, which keeps
+// the handedness (and so the faces' winding) and puts the tree's +y (its "back") at -z.
+Vec3 to_file_axes(Vec3 v, ObjUp up) { return up == ObjUp::Y ? Vec3(v.x, v.z, -v.y) : v; }
+
+void append_mesh(std::string& s, const Mesh& m, uint64_t base, ObjUp up) {
   s.reserve(s.size() + m.vertices.size() * 90 + m.indices.size() * 8);
-  for (const MeshVertex& v : m.vertices) put3(s, "v ", v.position);
+  for (const MeshVertex& v : m.vertices) put3(s, "v ", to_file_axes(v.position, up));
   for (const MeshVertex& v : m.vertices) {
     s += "vt ";
     put(s, v.uv.x);
@@ -46,7 +50,7 @@ void append_mesh(std::string& s, const Mesh& m, uint64_t base) {
     put(s, v.uv.y);
     s += '\n';
   }
-  for (const MeshVertex& v : m.vertices) put3(s, "vn ", v.normal);
+  for (const MeshVertex& v : m.vertices) put3(s, "vn ", to_file_axes(v.normal, up));
   for (size_t i = 0; i + 2 < m.indices.size(); i += 3) {
     s += 'f';
     for (int k = 0; k < 3; ++k) {  // OBJ indices are 1-based and global across groups
@@ -69,7 +73,7 @@ void write_all(AtomicFile& f, const std::string& bytes) {
 }  // namespace
 
 ObjFiles write_obj(const std::filesystem::path& obj_path, const Mesh& bark, const Mesh* leaves,
-                   const ObjMaterials& materials) {
+                   const ObjMaterials& materials, ObjUp up) {
   const std::filesystem::path dir = obj_path.parent_path();
   const std::string stem = obj_path.stem().string();
   const std::filesystem::path mtl_path = dir / (stem + ".mtl");
@@ -90,15 +94,16 @@ ObjFiles write_obj(const std::filesystem::path& obj_path, const Mesh& bark, cons
   const bool has_leaves = leaves && !leaves->indices.empty();
   if (has_leaves) material("leaf", materials.leaf_color, materials.leaf_texture_png, leaf_png, true);
 
-  std::string obj = "# treesway tree: metres, +z up (rest pose)\nmtllib " + mtl_path.filename().string() + "\n";
+  std::string obj = std::string("# treesway tree: metres, ") + (up == ObjUp::Y ? "+y up" : "+z up") +
+                    " (rest pose)\nmtllib " + mtl_path.filename().string() + "\n";
   obj += "o bark\nusemtl bark\ns 1\n";
-  append_mesh(obj, bark, 0);
+  append_mesh(obj, bark, 0, up);
   ObjFiles out;
   out.vertices = bark.vertices.size();
   out.triangles = bark.triangle_count();
   if (has_leaves) {
     obj += "o leaves\nusemtl leaf\ns off\n";
-    append_mesh(obj, *leaves, bark.vertices.size());
+    append_mesh(obj, *leaves, bark.vertices.size(), up);
     out.vertices += leaves->vertices.size();
     out.triangles += leaves->triangle_count();
   }

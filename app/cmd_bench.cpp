@@ -34,7 +34,20 @@ struct BenchOptions {
   double seconds = 0.5;  // time budget per measurement
   int threads = 2;
   bool render = true;
-  std::string preset = kDefaultPreset;
+  TreeSource src;  // --preset / --tree, --seed: the species of the simulation, export and render rows
+  TreeParams params;  // loaded once, before any timing
+  std::string label;
+  /// A one-tree scene of the species in default wind.
+  SceneDesc one_tree() const {
+    SceneDesc d;
+    SceneTreeDesc t;
+    t.species = label;
+    t.params = params;
+    t.seed = src.seed;
+    d.trees.push_back(std::move(t));
+    d.source = label;
+    return d;
+  }
   std::vector<std::string> only;  // parts to run; empty = all
   bool wants(const char* part) const { return only.empty() || std::find(only.begin(), only.end(), part) != only.end(); }
 };
@@ -115,10 +128,10 @@ void bench_wind(const BenchOptions& o) {
 }
 
 void bench_sim(const BenchOptions& o) {
-  std::printf("\nSway simulation (%s, wind included; kernels: %s)\n", o.preset.c_str(), sway_kernel_isa());
+  std::printf("\nSway simulation (%s, wind included; kernels: %s)\n", o.label.c_str(), sway_kernel_isa());
   for (SolverKind solver : {SolverKind::Beam, SolverKind::Paper}) {
     for (int threads : {1, o.threads}) {
-      SceneDesc desc = scene_from_preset(o.preset, 1);
+      SceneDesc desc = o.one_tree();
       desc.sim.solver = solver;
       Scene scene(desc);
       const double segs = static_cast<double>(scene.tree(0).skeleton.size());
@@ -136,12 +149,12 @@ void bench_sim(const BenchOptions& o) {
   // A forest of 100 trees, parallel over trees: the sway solver alone (leaves riding on their
   // segments), then with the leaves' flutter, whose count is about three times the segments'.
   SceneDesc forest;
-  const SceneDesc one = scene_from_preset(o.preset, 1);
+  const SceneDesc one = o.one_tree();
   forest.wind = one.wind;
   forest.sim = one.sim;
   for (int i = 0; i < 100; ++i) {
     SceneTreeDesc t = one.trees[0];
-    t.seed = static_cast<uint64_t>(i % 5 + 1);
+    t.seed = o.src.seed + static_cast<uint64_t>(i % 5);
     t.position = Vec3(static_cast<float>(i % 10) * 8.0f, static_cast<float>(i / 10) * 8.0f, 0.0f);
     forest.trees.push_back(t);
   }
@@ -174,7 +187,7 @@ void bench_sim(const BenchOptions& o) {
 
 void bench_export(const BenchOptions& o) {
   std::printf("\nAnimated glTF export\n");
-  const SceneDesc desc = scene_from_preset(o.preset, 1);
+  const SceneDesc desc = o.one_tree();
   GltfExportOptions eo;
   eo.duration_s = 2.0;
   eo.fps = 30.0;
@@ -187,7 +200,7 @@ void bench_export(const BenchOptions& o) {
   std::filesystem::remove(path);
   char note[96];
   std::snprintf(note, sizeof note, "2 s at 30 fps, <= 1000 joints, %.1f MB", static_cast<double>(bytes) / 1e6);
-  row("export " + o.preset, std::to_string(static_cast<int>(t * 1e3)) + " ms", note);
+  row("export " + o.label, std::to_string(static_cast<int>(t * 1e3)) + " ms", note);
 }
 
 #ifdef TREESWAY_HAVE_RENDER
@@ -197,7 +210,7 @@ void bench_render(const BenchOptions& o) {
     render::EglContext context;
     std::printf("  (%s)\n", context.description().c_str());
     for (int trees : {1, 25}) {
-      SceneDesc desc = scene_from_preset(o.preset, 1);
+      SceneDesc desc = o.one_tree();
       const SceneTreeDesc first = desc.trees[0];
       desc.trees.clear();
       for (int i = 0; i < trees; ++i) {
@@ -234,13 +247,14 @@ const RegisterCommand reg(90, [](CLI::App& root) {
       ->check(CLI::Range(0.01, 60.0))->capture_default_str();
   cmd->add_option("--threads", opts->threads, "Threads for the multithreaded rows")
       ->check(CLI::Range(1, 256))->capture_default_str();
-  cmd->add_option("--preset", opts->preset, "Species used for simulation, export and rendering")->capture_default_str();
+  add_tree_options(cmd, opts->src);  // the species used for simulation, export and rendering
   cmd->add_flag("!--no-render", opts->render, "Skip the rendering rows");
   cmd->add_option("--only", opts->only, "Run only these parts (comma-separated)")
       ->delimiter(',')
       ->check(CLI::IsMember({"generation", "wind", "sim", "export", "render"}));
   cmd->callback([opts] {
-    (void)load_preset(opts->preset);  // unknown preset -> InputError before any timing
+    opts->params = opts->src.load();  // a bad preset or tree file -> InputError before any timing
+    opts->label = opts->src.tree_file.empty() ? (opts->src.preset.empty() ? std::string(kDefaultPreset) : opts->src.preset) : opts->src.tree_file;
     std::printf("treesway bench on %s, %ld hardware threads\n", cpu_model().c_str(), sysconf(_SC_NPROCESSORS_ONLN));
     if (opts->wants("generation")) bench_generation(*opts);
     if (opts->wants("wind")) bench_wind(*opts);

@@ -14,6 +14,7 @@ namespace {
 
 struct ExportArgs {
   SceneSource src;
+  WindOverrides wind;
   Limits limits;
   std::string output;
   double duration = 4.0, fps = 30.0, warmup = -1.0;
@@ -44,7 +45,8 @@ void run(const ExportArgs& a) {
   if (a.warmup_given && !(a.warmup >= 0.0))
     throw InputError(SourceLocation{"", 0, "--warmup"}, "warm-up " + std::to_string(a.warmup) + " s: allowed >= 0 s");
   validate(o);  // bad flags fail before the scene is loaded or simulated
-  const SceneDesc desc = a.src.load(a.limits);
+  SceneDesc desc = a.src.load(a.limits);
+  a.wind.apply(desc.wind);
   ProgressBar bar("export", "steps", !a.quiet);
   const GltfExportStats s = export_scene_gltf(desc, a.output, o, bar.callback());
   bar.finish();
@@ -71,6 +73,7 @@ RegisterCommand reg(60, [](CLI::App& root) {
       "  treesway export --preset spruce --duration 2 --leaf-flutter leaf -o spruce.gltf\n"
       "The file holds a skin per tree and one animation clip 'sway'; see docs/gltf.md.");
   add_scene_options(c, args->src);
+  args->wind.add(c);
   add_limit_options(c, args->limits);
   c->add_option("-o,--output", args->output, "Output file: .glb (binary) or .gltf (JSON + .bin beside it)")->required();
   c->add_option("--duration", args->duration, "Clip length in seconds (> 0)")->capture_default_str();

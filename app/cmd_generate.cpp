@@ -20,6 +20,7 @@ struct GenerateArgs {
   std::string output;
   bool no_leaves = false, no_textures = false, quiet = false;
   int radial = 8;
+  std::string up = "y";
 };
 
 void run(const GenerateArgs& a) {
@@ -27,7 +28,7 @@ void run(const GenerateArgs& a) {
   if (out.extension() != ".obj")
     throw InputError(SourceLocation{"", 0, "-o"}, "'" + a.output + "': the output must end in .obj (glTF: use 'treesway export')");
   check_writable(out);  // fail now, not after growing the tree
-  const TreeParams params = a.src.load();
+  const TreeParams params = a.src.load(a.limits);
   const Tree tree = generate_tree(params, a.src.seed, a.limits);
   BarkMeshOptions bark;
   bark.radial_segments = a.radial;
@@ -42,9 +43,9 @@ void run(const GenerateArgs& a) {
     mat.bark_texture_png = gltf_bark_texture_png(256);
     if (!a.no_leaves) mat.leaf_texture_png = gltf_leaf_texture_png(256);
   }
-  const ObjFiles files = write_obj(out, bark_mesh, a.no_leaves ? nullptr : &leaf_mesh, mat);
+  const ObjFiles files = write_obj(out, bark_mesh, a.no_leaves ? nullptr : &leaf_mesh, mat, a.up == "z" ? ObjUp::Z : ObjUp::Y);
   if (!a.quiet) {
-    print_tree_stats(stdout, a.src.label(), a.src.seed, tree_stats(tree, params.leaves.crossed, bark));
+    print_tree_stats(stdout, a.src.label(&params), a.src.seed, tree_stats(tree, params.leaves.crossed, bark));
     for (const auto& p : files.paths) std::printf("wrote:           %s\n", p.string().c_str());
   }
 }
@@ -61,6 +62,9 @@ RegisterCommand reg(10, [](CLI::App& root) {
   c->add_flag("--no-textures", args->no_textures, "Do not write the bark and leaf PNG textures");
   c->add_option("--radial", args->radial, "Vertices around the trunk's rings (fewer on twigs)")
       ->check(CLI::Range(3, 64))
+      ->capture_default_str();
+  c->add_option("--up", args->up, "Axis that points up in the OBJ: y (as OBJ readers and glTF expect) or z (the tree's own frame)")
+      ->check(CLI::IsMember({"y", "z"}))
       ->capture_default_str();
   c->add_flag("-q,--quiet", args->quiet, "Print nothing on success");
   c->callback([args] { run(*args); });

@@ -16,7 +16,7 @@ struct IfsArgs {
   std::string output;
   size_t points = 200000;
   int depth = 0;
-  bool surface = false;
+  bool surface = false, quiet = false;
 };
 
 RegisterCommand reg(13, [](CLI::App& root) {
@@ -31,10 +31,11 @@ RegisterCommand reg(13, [](CLI::App& root) {
       ->check(CLI::Range(0, 32))
       ->capture_default_str();
   c->add_flag("--surface", args->surface, "Points on the branch surfaces instead of their axes");
+  c->add_flag("-q,--quiet", args->quiet, "Print nothing on success");
   c->callback([args] {
     const std::filesystem::path out(args->output);
     check_writable(out);
-    const TreeParams params = args->src.load();
+    const TreeParams params = args->src.load(args->limits);
     ifs::ChaosOptions o;
     if (args->points < 1 || args->points > args->limits.max_points)
       throw InputError(SourceLocation{"", 0, "--points"},
@@ -46,7 +47,7 @@ RegisterCommand reg(13, [](CLI::App& root) {
     std::vector<uint8_t> level;
     const std::vector<Vec3> pts = ifs::chaos_game(params.ifs, args->src.seed, o, args->limits, &level);
     write_ply_points(out, pts, &level);
-    std::printf("wrote %zu attractor points of %s to %s\n", pts.size(), args->src.label().c_str(), out.string().c_str());
+    if (!args->quiet) std::printf("wrote %zu attractor points of %s to %s\n", pts.size(), args->src.label().c_str(), out.string().c_str());
   });
 });
 

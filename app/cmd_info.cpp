@@ -13,6 +13,7 @@ namespace {
 struct InfoArgs {
   TreeSource src;
   Limits limits;
+  bool quiet = false;
 };
 
 RegisterCommand reg(12, [](CLI::App& root) {
@@ -22,10 +23,12 @@ RegisterCommand reg(12, [](CLI::App& root) {
   c->footer("Examples:\n  treesway info\n  treesway info --preset willow --seed 3\n  treesway info --tree my_tree.toml");
   add_tree_options(c, args->src);
   add_limit_options(c, args->limits);
+  c->add_flag("-q,--quiet", args->quiet, "Print nothing: only check that the tree loads and grows within the limits (exit code 0 or 2)");
   c->callback([args] {
-    const TreeParams params = args->src.load();
+    const TreeParams params = args->src.load(args->limits);
     const Tree tree = generate_tree(params, args->src.seed, args->limits);
-    print_tree_stats(stdout, args->src.label(), args->src.seed, tree_stats(tree, params.leaves.crossed));
+    if (args->quiet) return;
+    print_tree_stats(stdout, args->src.label(&params), args->src.seed, tree_stats(tree, params.leaves.crossed));
     int maps = 0;
     for (int k = 0; k < params.ifs.depth; ++k) maps = std::max(maps, ifs::maps_at_level(params.ifs, k));
     std::printf("IFS:             %s, depth %d, up to %d maps per branch, factor c = %.3f\n",

@@ -1,6 +1,6 @@
 // treesway simulate: runs a scene (or one preset tree) through the wind and reports how it
-// sways: a CSV time series, an SVG plot and a summary with the peak deflection and the
-// dominant sway frequency. docs/simulate.md, docs/physics.md.
+// sways: a CSV time series, an SVG plot and a summary with the peak displacement of the tree's
+// top, the bend limit's share and the dominant sway frequency. docs/physics.md.
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -15,6 +15,8 @@
 #include "treesway/core/progress.h"
 #include "treesway/io/atomic_file.h"
 #include "treesway/io/plot.h"
+#include "treesway/core/parallel.h"
+#include "treesway/sim/measure.h"
 #include "treesway/sim/scene.h"
 #include "treesway/sim/spectrum.h"
 #include "treesway/wind/wind_params.h"
@@ -24,7 +26,8 @@ namespace {
 
 struct SimulateArgs {
   SceneSource src;
-  double duration = 60.0, dt = 1.0 / 30.0, sample_dt = 0.0;
+  WindOverrides wind;
+  double duration = 60.0, dt = 1.0 / 30.0, sample_dt = 0.0, warmup = 0.0;
   std::string csv, plot, solver;
   int threads = 0;
   int branch_tip = -1;
@@ -35,10 +38,6 @@ struct SimulateArgs {
 void require_finite_positive(double v, const char* flag) {
   if (!std::isfinite(v) || !(v > 0.0))
     throw InputError(std::string(flag) + ": must be a positive finite number (got " + std::to_string(v) + ")");
-}
-
-Vec3 segment_tip(const Pose& p, const Skeleton& s, size_t i) {
-  return p.base[i] + (p.rotation[i] * Vec3(0, 0, 1)) * s.length[i];
 }
 
 // The tip segment of the longest level-1 branch (the default --branch-tip).
@@ -54,26 +53,26 @@ int longest_lateral(const Skeleton& s) {
   return best;
 }
 
-// Largest bend of any segment relative to its rest orientation to its predecessor, degrees.
-double max_bend_deg(const Skeleton& s, const Pose& p) {
-  double worst = 0.0;
-  for (size_t i = 0; i < s.size(); ++i) worst = std::max(worst, segment_bend_rad(s, p, i));
-  return degrees(worst);
-}
+std::string level_name(size_t level) { return level == 0 ? "trunk" : "level " + std::to_string(level); }
 
 void run(SimulateArgs& a) {
   require_finite_positive(a.duration, "--duration");
-  if (a.duration > a.limits.max_duration_s)
-    throw InputError("--duration: " + std::to_string(a.duration) + " s is longer than the limit of " +
-                     std::to_string(a.limits.max_duration_s) + " s (--max-duration)");
+  if (!std::isfinite(a.warmup) || a.warmup < 0.0)
+    throw InputError("--warmup: must be 0 or a positive finite number of seconds (got " + std::to_string(a.warmup) + ")");
+  if (a.duration + a.warmup > a.limits.max_duration_s)
+    throw InputError("--duration: " + std::to_string(a.duration + a.warmup) +
+                     " s (with --warmup) is longer than the limit of " + std::to_string(a.limits.max_duration_s) +
+                     " s (--max-duration)");
   require_finite_positive(a.dt, "--dt");
   if (a.sample_dt != 0.0) require_finite_positive(a.sample_dt, "--sample-dt");
   if (a.threads < 0) throw InputError("--threads: must be 0 (all cores) or a positive number");
   SceneDesc desc = a.src.load(a.limits);
+  a.wind.apply(desc.wind);
   if (!a.solver.empty()) desc.sim.solver = parse_solver_name(a.solver);
   validate_dt(desc.sim, a.dt, "--dt");
   const size_t steps = static_cast<size_t>(std::llround(a.duration / a.dt));
   if (steps == 0) throw InputError("--duration: shorter than one --dt step");
+  const size_t warmup_steps = static_cast<size_t>(std::llround(a.warmup / a.dt));
   const double sample_dt = a.sample_dt > 0.0 ? std::max(a.sample_dt, a.dt) : a.dt;
   const size_t every = std::max<size_t>(1, static_cast<size_t>(std::llround(sample_dt / a.dt)));
   const size_t rows = steps / every + 1;
@@ -84,6 +83,7 @@ void run(SimulateArgs& a) {
   if (!a.plot.empty()) check_writable(a.plot);
 
   Scene scene(desc, a.limits);
+  const int threads = resolve_threads(a.threads);
   const size_t nt = scene.tree_count();
   const Tree& t0 = scene.tree(0);
   int bt = a.branch_tip;
@@ -95,77 +95,124 @@ void run(SimulateArgs& a) {
   const size_t branch_seg =
       have_branch ? size_t(t0.skeleton.branches[bt].first_segment + t0.skeleton.branches[bt].segment_count - 1) : 0;
 
-  // Per tree: trunk tip segment, rest trunk tip, height (wind is reported at 2/3 of it).
-  std::vector<size_t> trunk_tip(nt);
-  std::vector<Vec3> rest_tip(nt);
+  // Per tree: its top (treesway/sim/measure.h), height (wind is reported at 2/3 of it) and a
+  // bend meter, shared by the instances of one template.
+  std::vector<size_t> top(nt), meter_of(nt);
   std::vector<float> height(nt);
+  std::vector<BendMeter> meters;
+  std::vector<const Skeleton*> meter_skeleton;
   for (size_t i = 0; i < nt; ++i) {
     const Skeleton& s = scene.tree(i).skeleton;
-    trunk_tip[i] = size_t(s.branches[0].first_segment + s.branches[0].segment_count - 1);
-    rest_tip[i] = s.tip(trunk_tip[i]);
+    top[i] = top_segment(s);
     float h = 0.0f;
     for (size_t k = 0; k < s.size(); ++k) h = std::max(h, s.tip(k).z);
     height[i] = h;
+    auto it = std::find(meter_skeleton.begin(), meter_skeleton.end(), &s);
+    if (it == meter_skeleton.end()) {
+      meter_skeleton.push_back(&s);
+      meters.emplace_back(s);
+      it = meter_skeleton.end() - 1;
+    }
+    meter_of[i] = size_t(it - meter_skeleton.begin());
   }
-  const Vec3 rest_branch = have_branch ? t0.skeleton.tip(branch_seg) : Vec3(0.0f);
+  const Vec3 top0 = t0.skeleton.tip(top[0]);
   const double dir = radians(desc.wind.direction_deg);
   const Vec3 along(float(std::cos(dir)), float(std::sin(dir)), 0.0f);
+  // The beam solver holds each segment's bend to max_bend; the paper solver has no limit.
+  const bool has_limit = desc.sim.solver == SolverKind::Beam;
+  const double limit_rad = has_limit ? radians(desc.sim.max_bend_deg) : 0.0;
 
   std::vector<double> time;
-  std::vector<std::vector<double>> wind(nt), tipd(nt), tipx(nt), tipy(nt);
-  std::vector<double> branchd, bend, along0;
+  std::vector<std::vector<double>> wind(nt), topd(nt), topx(nt), topy(nt);
+  std::vector<double> branchd, bend, limited, along0;
   double peak = 0.0, peak_t = 0.0, peak_bend = 0.0;
-  size_t peak_tree = 0;
+  size_t peak_tree = 0, samples_limited = 0, most_limited = 0, segments = 0, leaves = 0;
+  std::vector<size_t> limited_by_level;
+  for (size_t i = 0; i < nt; ++i) segments += scene.tree(i).skeleton.size(), leaves += scene.tree(i).leaves.count();
+
+  // One sample: per tree (in parallel over the trees, or over one tree's segments), the wind
+  // at the tree, its top's displacement and its bend figures, written to the tree's own slot
+  // and gathered in tree order, so the series do not depend on the thread count.
+  struct TreeSample {
+    double wind = 0.0;
+    Vec3 d{0.0f};
+    BendStats bend;
+  };
+  std::vector<TreeSample> ts(nt);
+  auto measure_tree = [&](size_t i, int inner_threads) {
+    const double t = scene.time();
+    const Mat4 m = scene.instance_matrix(i);
+    const Vec3 probe = Vec3(m * Vec4(0.0f, 0.0f, 2.0f / 3.0f * height[i], 1.0f));
+    const Vec3 u = scene.wind().velocity(probe, t);
+    ts[i].wind = std::hypot(double(u.x), double(u.y));
+    ts[i].d = top_displacement_world(scene, i, top[i]);  // world axes: turned by the instance's yaw
+    ts[i].bend = meters[meter_of[i]].measure(scene.pose(i), limit_rad, inner_threads);
+  };
   auto sample = [&]() {
     const double t = scene.time();
     time.push_back(t);
+    if (nt == 1) measure_tree(0, threads);
+    else parallel_for(nt, threads, [&](size_t b, size_t e) {
+      for (size_t i = b; i < e; ++i) measure_tree(i, 1);
+    });
+    double b = 0.0;
+    size_t lim = 0;
     for (size_t i = 0; i < nt; ++i) {
-      const Mat4 m = scene.instance_matrix(i);
-      const Vec3 probe = Vec3(m * Vec4(0.0f, 0.0f, 2.0f / 3.0f * height[i], 1.0f));
-      const Vec3 u = scene.wind().velocity(probe, t);
-      wind[i].push_back(std::hypot(double(u.x), double(u.y)));
-      // Displacement in world axes (the tree frame turned by the instance's yaw).
-      const Vec3 d = Mat3(m) * (segment_tip(scene.pose(i), scene.tree(i).skeleton, trunk_tip[i]) - rest_tip[i]);
+      const Vec3 d = ts[i].d;
+      wind[i].push_back(ts[i].wind);
       const double h = std::hypot(double(d.x), double(d.y));
-      tipd[i].push_back(h);
-      tipx[i].push_back(d.x);
-      tipy[i].push_back(d.y);
+      topd[i].push_back(h);
+      topx[i].push_back(d.x);
+      topy[i].push_back(d.y);
       if (h > peak) peak = h, peak_t = t, peak_tree = i;
       if (i == 0) along0.push_back(glm::dot(d, along));
+      b = std::max(b, degrees(ts[i].bend.max_rad));
+      lim += ts[i].bend.at_limit;
+      const auto& lv = ts[i].bend.at_limit_by_level;
+      if (limited_by_level.size() < lv.size()) limited_by_level.resize(lv.size(), 0);
+      for (size_t l = 0; l < lv.size(); ++l) limited_by_level[l] += lv[l];
     }
-    if (have_branch)
-      branchd.push_back(glm::length(segment_tip(scene.pose(0), t0.skeleton, branch_seg) - rest_branch));
-    double b = 0.0;
-    for (size_t i = 0; i < nt; ++i) b = std::max(b, max_bend_deg(scene.tree(i).skeleton, scene.pose(i)));
+    if (have_branch) branchd.push_back(glm::length(tip_displacement(t0.skeleton, scene.pose(0), branch_seg)));
     bend.push_back(b);
+    limited.push_back(double(lim));
     peak_bend = std::max(peak_bend, b);
+    if (lim > 0) ++samples_limited;
+    most_limited = std::max(most_limited, lim);
   };
 
-  size_t segments = 0, leaves = 0;
-  for (size_t i = 0; i < nt; ++i) segments += scene.tree(i).skeleton.size(), leaves += scene.tree(i).leaves.count();
   if (!a.quiet)
-    std::fprintf(stderr, "simulate: %zu tree(s), %zu segments, %zu leaves, %s solver, dt %.4g s, %zu steps\n", nt,
-                 segments, leaves, solver_name(desc.sim.solver), a.dt, steps);
+    std::fprintf(stderr, "simulate: %zu tree(s), %zu segments, %zu leaves, %s solver, dt %.4g s, %zu steps%s\n", nt,
+                 segments, leaves, solver_name(desc.sim.solver), a.dt, warmup_steps + steps,
+                 warmup_steps ? (" (" + std::to_string(warmup_steps) + " of warm-up)").c_str() : "");
   ProgressBar bar("simulate", "steps", !a.quiet);
-  sample();
+  const size_t total_steps = warmup_steps + steps;
   const auto start = std::chrono::steady_clock::now();
+  for (size_t k = 1; k <= warmup_steps; ++k) {
+    scene.step(a.dt, a.threads);
+    if (!bar.update(k, total_steps)) throw Cancelled();
+  }
+  sample();
   for (size_t k = 1; k <= steps; ++k) {
     scene.step(a.dt, a.threads);
     if (k % every == 0) sample();
-    if (!bar.update(k, steps)) throw Cancelled();
+    if (!bar.update(warmup_steps + k, total_steps)) throw Cancelled();
   }
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   bar.finish();
   for (double v : along0)
     if (!std::isfinite(v)) throw RuntimeError("the simulation produced a non-finite pose (please report this)");
 
+  char top_text[160];
+  std::snprintf(top_text, sizeof top_text, "tip of segment %zu at %.2f m height", top[0], double(top0.z));
   if (!a.csv.empty()) {
+    // Per tree: wind at 2/3 of its height, and the displacement of its top (the highest point
+    // of the main axis through the crown, treesway/sim/measure.h top_segment) from rest.
     std::vector<std::string> header{"time_s"};
     std::vector<std::vector<double>> cols{time};
     for (size_t i = 0; i < nt; ++i) {
       const std::string p = "tree" + std::to_string(i) + "_";
-      header.insert(header.end(), {p + "wind_mps", p + "trunk_tip_m", p + "trunk_tip_x_m", p + "trunk_tip_y_m"});
-      cols.insert(cols.end(), {wind[i], tipd[i], tipx[i], tipy[i]});
+      header.insert(header.end(), {p + "wind_mps", p + "top_m", p + "top_x_m", p + "top_y_m"});
+      cols.insert(cols.end(), {wind[i], topd[i], topx[i], topy[i]});
     }
     if (have_branch) {
       header.push_back("branch" + std::to_string(bt) + "_tip_m");
@@ -173,12 +220,15 @@ void run(SimulateArgs& a) {
     }
     header.push_back("max_bend_deg");
     cols.push_back(bend);
+    header.push_back("segments_at_bend_limit");
+    cols.push_back(limited);
     write_csv(a.csv, header, cols);
   }
   if (!a.plot.empty()) {
     const size_t shown = std::min<size_t>(nt, 6);
     Plot pw{"Wind at the trees (2/3 of tree height)", "time t (s)", "horizontal wind speed (m/s)", {}};
-    Plot pd{"Trunk tip displacement", "time t (s)", "horizontal displacement (m)", {}};
+    Plot pd{std::string("Displacement of each tree's top, the highest point of its main axis (tree 0: ") + top_text + ")", "time t (s)",
+            "horizontal displacement (m)", {}};
     for (size_t i = 0; i < shown; ++i) {
       PlotSeries w;
       w.label = "tree " + std::to_string(i);
@@ -186,7 +236,7 @@ void run(SimulateArgs& a) {
       w.y = wind[i];
       pw.series.push_back(w);
       PlotSeries d = w;
-      d.y = tipd[i];
+      d.y = topd[i];
       pd.series.push_back(d);
     }
     Plot pb{"Branch tip and largest bend", "time t (s)", "", {}};
@@ -202,6 +252,11 @@ void run(SimulateArgs& a) {
     sb.x = time;
     sb.y = bend;
     Plot pbend{"Largest bend of a segment", "time t (s)", "bend (degrees)", {sb}};
+    if (has_limit) {
+      pbend.title += " (the solver's limit max_bend: " + std::to_string(int(std::lround(desc.sim.max_bend_deg))) + " degrees)";
+      pbend.series.push_back({"max_bend", {time.front(), time.back()}, {desc.sim.max_bend_deg, desc.sim.max_bend_deg},
+                              SeriesStyle::Line, "#555555"});
+    }
     std::vector<Plot> panels{pw, pd};
     if (have_branch) {
       pb.y_label = "displacement (m)";
@@ -212,26 +267,58 @@ void run(SimulateArgs& a) {
     o.title = "treesway simulate: " + desc.source + " (" + solver_name(desc.sim.solver) + " solver)";
     write_svg_plot(a.plot, panels, o);
   }
-  // Dominant sway frequency of tree 0's trunk tip: the peak of the periodogram of its
-  // along-wind VELOCITY, skipping the first 10 % (the start from rest). The displacement's
-  // spectrum is dominated by the slow wind itself (background response); weighting by f^2
-  // (differencing) brings out the resonant sway peak.
+  // Dominant sway frequency of tree 0's top: the peak of the periodogram of its along-wind
+  // VELOCITY, skipping the first 10 % (the start from rest). The displacement's spectrum is
+  // dominated by the slow wind itself (background response); weighting by f^2 (differencing)
+  // brings out the resonant sway peak.
   std::vector<double> vel;
   const double sdt = a.dt * double(every);
   for (size_t k = along0.size() / 10 + 1; k < along0.size(); ++k) vel.push_back((along0[k] - along0[k - 1]) / sdt);
   const SpectrumPeak pk = dominant_frequency(vel, sdt, 0.05);
-  std::printf("treesway simulate: %s, %zu tree(s), %s solver, %.1f s simulated at dt %.4g s\n", desc.source.c_str(),
-              nt, solver_name(desc.sim.solver), scene.time(), a.dt);
-  std::printf("peak trunk-tip deflection: %.4f m (tree %zu at t = %.2f s); largest segment bend %.2f degrees\n", peak,
+  std::printf("treesway simulate: %s, %zu tree(s), %s solver, %.1f s simulated at dt %.4g s", desc.source.c_str(), nt,
+              solver_name(desc.sim.solver), scene.time(), a.dt);
+  if (warmup_steps) std::printf(" (the first %.4g s warm-up, not reported)", double(warmup_steps) * a.dt);
+  std::printf("\n");
+  std::printf("top (tree 0): %s, the highest point of the main axis through the crown\n", top_text);
+  std::printf("peak top displacement: %.4f m (tree %zu at t = %.2f s); largest segment bend %.2f degrees\n", peak,
               peak_tree, peak_t, peak_bend);
-  std::printf("dominant sway frequency (tree 0, trunk tip): %.3f Hz", pk.frequency_hz);
+  if (has_limit) {
+    const size_t n_samples = time.size();
+    if (samples_limited == 0) {
+      std::printf("bend limit (max_bend %.3g degrees): never reached\n", desc.sim.max_bend_deg);
+    } else {
+      size_t total_limited = 0;
+      for (size_t c : limited_by_level) total_limited += c;
+      std::string where;
+      for (size_t l = 0; l < limited_by_level.size(); ++l) {
+        if (limited_by_level[l] == 0) continue;
+        char buf[64];
+        const double pct = 100.0 * double(limited_by_level[l]) / double(total_limited);
+        if (pct < 0.5) std::snprintf(buf, sizeof buf, "%s%s < 1 %%", where.empty() ? "" : ", ", level_name(l).c_str());
+        else std::snprintf(buf, sizeof buf, "%s%s %.0f %%", where.empty() ? "" : ", ", level_name(l).c_str(), pct);
+        where += buf;
+      }
+      std::printf("bend limit (max_bend %.3g degrees): active in %zu of %zu samples (%.1f %%), on up to %zu segments "
+                  "at once (%.2f %% of %zu); where: %s\n",
+                  desc.sim.max_bend_deg, samples_limited, n_samples, 100.0 * double(samples_limited) / double(n_samples),
+                  most_limited, 100.0 * double(most_limited) / double(segments), segments, where.c_str());
+      std::printf("note: bends held at the limit are not physical; a smaller --dt does not change them, a calmer wind "
+                  "or a stiffer wood does\n");
+    }
+  }
+  if (warmup_steps == 0 && peak_t < 3.0 && steps > 1)
+    std::printf("note: the peak is %.2f s after the start from rest (the start-up jolt); --warmup 10 leaves it out\n",
+                peak_t);
+  std::printf("dominant sway frequency (tree 0, top): %.3f Hz", pk.frequency_hz);
   if (scene.trunk_frequency_hz(0) > 0.0) std::printf("; first modal frequency of the trunk: %.3f Hz", scene.trunk_frequency_hz(0));
   std::printf("\n");
   if (0.5 / sdt < 1.5 * scene.trunk_frequency_hz(0))
     std::printf("note: samples every %.3g s resolve frequencies below %.3g Hz only; use a smaller --sample-dt\n", sdt,
                 0.5 / sdt);
-  std::printf("speed: %.3g segment-steps/s (%zu segments x %zu steps in %.2f s wall, %s kernels)\n",
-              double(segments) * double(steps) / std::max(1e-9, wall), segments, steps, wall, sway_kernel_isa());
+  std::printf("speed: %.3g segment-steps/s (%zu segments x %zu steps in %.2f s wall, %s kernels, %d thread(s), "
+              "statistics included)\n",
+              double(segments) * double(total_steps) / std::max(1e-9, wall), segments, total_steps, wall,
+              sway_kernel_isa(), threads);
   if (!a.csv.empty()) std::printf("wrote %s\n", a.csv.c_str());
   if (!a.plot.empty()) std::printf("wrote %s\n", a.plot.c_str());
 }
@@ -240,8 +327,12 @@ RegisterCommand reg(40, [](CLI::App& root) {
   auto args = std::make_shared<SimulateArgs>();
   auto* c = root.add_subcommand("simulate", "Simulate a scene or a preset tree in the wind: CSV, plot, summary");
   add_scene_options(c, args->src);
+  args->wind.add(c);
   c->add_option("--duration", args->duration, "Simulated time, s")->capture_default_str();
   c->add_option("--dt", args->dt, "Time step, s (beam solver: up to 0.1, paper solver: up to 0.05)")
+      ->capture_default_str();
+  c->add_option("--warmup", args->warmup,
+                "Seconds simulated before the reported series starts (leaves out the start from rest)")
       ->capture_default_str();
   c->add_option("--sample-dt", args->sample_dt, "Interval between CSV rows, s (default: every step)");
   c->add_option("--csv", args->csv, "Write the time series here (CSV)");

@@ -20,6 +20,7 @@ struct ViewArgs {
   std::string screenshot;
   int frames = 0;
   int threads = 1;
+  bool quiet = false;
 };
 
 RegisterCommand reg(55, [](CLI::App& root) {
@@ -41,6 +42,7 @@ RegisterCommand reg(55, [](CLI::App& root) {
   c->add_option("--screenshot", args->screenshot, "Save a PNG of the window after --frames frames, then quit (for scripts)");
   c->add_option("--frames", args->frames, "With --screenshot: frames to run first (fixed 1/60 s steps)")->capture_default_str();
   c->add_option("--threads", args->threads, "Simulation threads (0 = all cores)")->capture_default_str();
+  c->add_flag("-q,--quiet", args->quiet, "No console messages");
   c->callback([args] {
     ViewerArgs v;
     v.limits = args->limits;
@@ -56,6 +58,7 @@ RegisterCommand reg(55, [](CLI::App& root) {
     v.screenshot = args->screenshot;
     v.frames = args->frames;
     v.threads = args->threads;
+    v.quiet = args->quiet;
     (void)v.look.renderer_options(v.width, v.height);  // validate flags before opening a window
     v.desc = args->src.load(args->limits);
     args->wind.apply(v.desc.wind);

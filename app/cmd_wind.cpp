@@ -25,7 +25,7 @@ struct WindArgs {
   double duration = 120.0, rate = 10.0, start = 0.0;
   std::vector<std::string> probes;
   std::string csv, plot;
-  bool lattice = false;
+  bool lattice = false, quiet = false;
   int lattice_max = 20;
   uint64_t seed = 1;
   int beaufort = -1;
@@ -42,8 +42,8 @@ struct FlagField {
   const char* help;
 };
 const FlagField kNumberFlags[] = {
-    {"--speed", &WindParams::mean_speed, "Mean wind speed at the reference height, m/s (paper mode: V0)"},
-    {"--direction", &WindParams::direction_deg, "Direction the wind blows TO, degrees counter-clockwise from +x"},
+    {"--wind-speed", &WindParams::mean_speed, "Mean wind speed at the reference height, m/s (paper mode: V0)"},
+    {"--wind-direction", &WindParams::direction_deg, "Direction the wind blows TO, degrees counter-clockwise from +x"},
     {"--lacunarity", &WindParams::lacunarity, "Frequency ratio between noise octaves"},
     {"--persistence", &WindParams::persistence, "Amplitude ratio between octaves (implies --spectrum custom)"},
     {"--loop-period", &WindParams::loop_period, "Make the wind repeat exactly after this many seconds"},
@@ -140,7 +140,7 @@ void run_lattice(const WindArgs& a, const WindParams& w) {
     std::vector<double> lat(xs.size(), NAN);
     for (size_t k = 0; k < xs.size(); k += per_unit) lat[k] = vi[k / per_unit];
     write_csv(a.csv, {"x", "lattice_value", "value_noise", "gradient_noise", "fbm"}, {xs, lat, vs, gs, fs});
-    std::printf("wrote %s (%zu rows)\n", a.csv.c_str(), xs.size());
+    if (!a.quiet) std::printf("wrote %s (%zu rows)\n", a.csv.c_str(), xs.size());
   }
   if (!a.plot.empty()) {
     Plot f3;
@@ -165,7 +165,7 @@ void run_lattice(const WindArgs& a, const WindParams& w) {
     SvgOptions o;
     o.title = "Perlin noise (paper, section 2), seed " + std::to_string(a.seed);
     write_svg_plot(a.plot, {f3, f4, g}, o);
-    std::printf("wrote %s\n", a.plot.c_str());
+    if (!a.quiet) std::printf("wrote %s\n", a.plot.c_str());
   }
   if (a.csv.empty() && a.plot.empty()) {
     for (int i = 0; i <= a.lattice_max; ++i) std::printf("%2d  %.4f\n", i, vi[i]);
@@ -184,7 +184,7 @@ void run(WindArgs& a, CLI::App* c) {
   if (a.beaufort >= 0 || c->count("--beaufort")) {
     if (a.beaufort < 0 || a.beaufort > 12)
       throw InputError({"", 0, "--beaufort"}, std::to_string(a.beaufort) + " is out of range: allowed 0..12");
-    if (c->count("--speed")) throw InputError({"", 0, "--beaufort"}, "give either --beaufort or --speed, not both");
+    if (c->count("--wind-speed")) throw InputError({"", 0, "--beaufort"}, "give either --beaufort or --wind-speed, not both");
     apply_beaufort(w, a.beaufort);
   }
   for (const auto& f : kNumberFlags)
@@ -247,7 +247,7 @@ void run(WindArgs& a, CLI::App* c) {
     if ((i & 4095) == 0 && interrupted()) throw Cancelled();
   }
 
-  std::printf("wind: mode %s, %s, mean %.2f m/s at %.1f m (Beaufort %d), direction %.0f deg, seed %llu%s\n",
+  if (!a.quiet) std::printf("wind: mode %s, %s, mean %.2f m/s at %.1f m (Beaufort %d), direction %.0f deg, seed %llu%s\n",
               to_string(w.mode), w.mode == WindMode::Field ? ("turbulence " + fmt(w.turbulence_intensity)).c_str() : "paper v(t)",
               w.mean_speed, w.reference_height, beaufort_force(w.mean_speed), w.direction_deg,
               static_cast<unsigned long long>(seed),
@@ -279,7 +279,7 @@ void run(WindArgs& a, CLI::App* c) {
     const Vec3 q = probes[p];
     const std::string name = "probe " + std::to_string(p + 1) + " (" + fmt(q.x, 1) + ", " + fmt(q.y, 1) + ", " +
                              fmt(q.z, 1) + ") m";
-    std::printf("  %s: speed mean %.2f m/s, std %.2f m/s (intensity %.3f), max %.2f m/s; profile mean %.2f m/s\n",
+    if (!a.quiet) std::printf("  %s: speed mean %.2f m/s, std %.2f m/s (intensity %.3f), max %.2f m/s; profile mean %.2f m/s\n",
                 name.c_str(), mean, sd, mean > 0 ? sd / mean : 0.0, mx, field.mean_speed(q.z));
     const std::string pre = "p" + std::to_string(p + 1) + "_";
     header.insert(header.end(), {pre + "speed_mps", pre + "ux_mps", pre + "uy_mps", pre + "uz_mps", pre + "dir_deg"});
@@ -296,7 +296,7 @@ void run(WindArgs& a, CLI::App* c) {
   }
   if (!a.csv.empty()) {
     write_csv(a.csv, header, cols);
-    std::printf("wrote %s (%zu rows)\n", a.csv.c_str(), n);
+    if (!a.quiet) std::printf("wrote %s (%zu rows)\n", a.csv.c_str(), n);
   }
   if (!a.plot.empty()) {
     SvgOptions o;
@@ -304,7 +304,7 @@ void run(WindArgs& a, CLI::App* c) {
                                                                           : "field u(x, t)") +
               ", U = " + fmt(w.mean_speed) + " m/s, seed " + std::to_string(seed);
     write_svg_plot(a.plot, {speed, dir}, o);
-    std::printf("wrote %s\n", a.plot.c_str());
+    if (!a.quiet) std::printf("wrote %s\n", a.plot.c_str());
   }
 }
 
@@ -331,7 +331,7 @@ RegisterCommand reg(20, [](CLI::App& root) {
   c->add_option("--plot", a->plot, "Write a plot as SVG");
   c->add_flag("--lattice", a->lattice, "Draw the paper's figures 3 and 4 (random values at integers, smooth noise)");
   c->add_option("--lattice-max", a->lattice_max, "Last integer of the --lattice figures")->capture_default_str();
-  c->add_option("--seed", a->seed, "Wind seed: the same seed gives the same wind")->capture_default_str();
+  c->add_option("--seed", a->seed, "Wind seed: the same seed gives the same wind")->check(non_negative_integer())->capture_default_str();
   c->add_option("--beaufort", a->beaufort, "Beaufort force 0..12: sets the mean speed at 10 m");
   c->add_option("--mode", a->mode, "field (default) or paper")->check(CLI::IsMember({"field", "paper"}));
   c->add_option("--spectrum", a->spectrum, "kolmogorov (-5/3, default) or custom (use --persistence)")
@@ -340,7 +340,15 @@ RegisterCommand reg(20, [](CLI::App& root) {
   c->add_option("--paper-noise", a->paper_noise, "Paper mode noise: gradient (default) or value")
       ->check(CLI::IsMember({"gradient", "value"}));
   c->add_option("--octaves", a->w.octaves, "Noise octaves (1..12)");
-  for (const auto& f : kNumberFlags) c->add_option(f.flag, a->w.*(f.field), f.help);
+  for (const auto& f : kNumberFlags) {
+    // --speed and --direction: the names this command had before the wind flags were the same
+    // on every command; kept as aliases.
+    std::string names = f.flag;
+    if (names == "--wind-speed") names += ",--speed";
+    if (names == "--wind-direction") names += ",--direction";
+    c->add_option(names, a->w.*(f.field), f.help);
+  }
+  c->add_flag("-q,--quiet", a->quiet, "Print nothing but the --lattice values when no file is written");
   add_limit_options(c, a->limits);
   c->callback([a, c] { run(*a, c); });
 });

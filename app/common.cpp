@@ -1,5 +1,10 @@
 #include "common.h"
 
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <cstdio>
+
 #include "treesway/core/error.h"
 
 namespace treesway::app {
@@ -8,39 +13,249 @@ void add_tree_options(CLI::App* cmd, TreeSource& src) {
   auto* p = cmd->add_option("--preset", src.preset, "Species preset (see 'treesway presets')");
   auto* t = cmd->add_option("--tree", src.tree_file, "Tree description file (TOML, docs/tree-format.md)");
   p->excludes(t);
-  cmd->add_option("--seed", src.seed, "Random seed: the same seed gives the same tree")->capture_default_str();
+  cmd->add_option("--seed", src.seed, "Random seed: the same seed gives the same tree (0 .. 2^64-1)")
+      ->check(non_negative_integer())
+      ->capture_default_str();
 }
 
-TreeParams TreeSource::load() const {
-  if (!tree_file.empty()) return load_tree_file(tree_file);
+TreeParams TreeSource::load(const Limits& limits) const {
+  if (!tree_file.empty()) return load_tree_file(tree_file, limits.max_file_bytes);
   return load_preset(preset.empty() ? kDefaultPreset : preset);
 }
 
-std::string TreeSource::label() const {
-  if (!tree_file.empty()) return tree_file;
+std::string TreeSource::label(const TreeParams* params) const {
+  if (!tree_file.empty())
+    return params && !params->name.empty() ? "'" + params->name + "' from " + tree_file : tree_file;
   return "preset " + (preset.empty() ? std::string(kDefaultPreset) : preset);
 }
 
 void add_scene_options(CLI::App* cmd, SceneSource& src) {
   auto* s = cmd->add_option("--scene", src.scene_file, "Scene file (TOML, docs/scene-format.md)");
   auto* p = cmd->add_option("--preset", src.preset, "One tree of this preset species in default wind");
+  auto* t = cmd->add_option("--tree", src.tree_file,
+                            "One tree from this tree description file (TOML, docs/tree-format.md) in default wind");
   s->excludes(p);
-  cmd->add_option("--seed", src.seed, "Tree seed for --preset")->capture_default_str();
+  s->excludes(t);
+  p->excludes(t);
+  auto* seed = cmd->add_option("--seed", src.seed,
+                               "Tree seed for --preset / --tree (a scene file gives each tree its own)")
+                   ->check(non_negative_integer())
+                   ->capture_default_str();
+  seed->excludes(s);
 }
 
 SceneDesc SceneSource::load(const Limits& limits) const {
   if (!scene_file.empty()) return load_scene_file(scene_file, limits);
+  if (!tree_file.empty()) {
+    SceneDesc d;
+    SceneTreeDesc t;
+    t.species = tree_file;
+    t.params = load_tree_file(tree_file, limits.max_file_bytes);
+    t.seed = seed;
+    d.trees.push_back(std::move(t));
+    d.source = tree_file;
+    return d;
+  }
   return scene_from_preset(preset.empty() ? kDefaultPreset : preset, seed);
 }
 
+void WindOverrides::add(CLI::App* cmd) {
+  auto* s = cmd->add_option("--wind-speed", speed, "Mean wind speed at 10 m, m/s (overrides the scene's), 0..100");
+  auto* b =
+      cmd->add_option("--beaufort", beaufort, "Wind of this Beaufort force, 0..12 (sets speed, turbulence and gusts)");
+  s->excludes(b);
+  cmd->add_option("--wind-direction", direction, "Direction the wind blows to, degrees counter-clockwise from +x");
+}
+
+void WindOverrides::apply(WindParams& wind) const {
+  if (beaufort >= 0 || beaufort < -1) {
+    require_range(beaufort, 0, 12, "Beaufort force", {"", 0, "--beaufort"});
+    apply_beaufort(wind, beaufort);
+  }
+  if (!std::isnan(speed)) {
+    require_range(speed, 0.0, 100.0, "wind speed", {"", 0, "--wind-speed"}, "m/s");
+    wind.mean_speed = speed;
+  }
+  if (!std::isnan(direction)) {
+    require_range(direction, -3600.0, 3600.0, "wind direction", {"", 0, "--wind-direction"}, "degrees");
+    wind.direction_deg = direction;
+  }
+}
+
 void add_limit_options(CLI::App* cmd, Limits& limits) {
-  cmd->add_option("--max-segments", limits.max_segments, "Largest tree allowed, in segments")->capture_default_str();
-  cmd->add_option("--max-leaves", limits.max_leaves, "Most leaves allowed per tree")->capture_default_str();
-  cmd->add_option("--max-trees", limits.max_trees, "Most trees allowed in a scene")->capture_default_str();
-  cmd->add_option("--max-frames", limits.max_frames, "Most frames / samples allowed")->capture_default_str();
-  cmd->add_option("--max-image-side", limits.max_image_side, "Largest image width or height, pixels")
+  const auto nn = non_negative_integer();
+  cmd->add_option("--max-segments", limits.max_segments, "Largest tree allowed, in segments")
+      ->check(nn)
       ->capture_default_str();
-  cmd->add_option("--max-points", limits.max_points, "Most chaos-game points")->capture_default_str();
+  cmd->add_option("--max-leaves", limits.max_leaves, "Most leaves allowed per tree")->check(nn)->capture_default_str();
+  cmd->add_option("--max-trees", limits.max_trees, "Most trees allowed in a scene")->check(nn)->capture_default_str();
+  cmd->add_option("--max-frames", limits.max_frames, "Most frames / samples allowed")->check(nn)->capture_default_str();
+  cmd->add_option("--max-image-side", limits.max_image_side, "Largest image width or height, pixels")
+      ->check(nn)
+      ->capture_default_str();
+  cmd->add_option("--max-points", limits.max_points, "Most chaos-game points")->check(nn)->capture_default_str();
+  cmd->add_option("--max-file-size", limits.max_file_bytes,
+                  "Largest tree / scene / wind file read, bytes (only regular files are read)")
+      ->check(nn)
+      ->capture_default_str();
+}
+
+CLI::Validator non_negative_integer() {
+  return CLI::Validator(
+      [](std::string& s) -> std::string {
+        const bool digits = !s.empty() && std::all_of(s.begin(), s.end(), [](char c) { return std::isdigit(static_cast<unsigned char>(c)); });
+        if (digits) return {};
+        if (!s.empty() && s[0] == '-') return "'" + s + "' is negative; allowed: a whole number 0 or more";
+        return "'" + s + "' is not a whole number; allowed: digits only, 0 or more";
+      },
+      "INT >= 0");
+}
+
+size_t edit_distance(const std::string& a, const std::string& b) {
+  std::vector<size_t> row(b.size() + 1);
+  for (size_t j = 0; j <= b.size(); ++j) row[j] = j;
+  for (size_t i = 1; i <= a.size(); ++i) {
+    size_t diag = row[0];
+    row[0] = i;
+    for (size_t j = 1; j <= b.size(); ++j) {
+      const size_t up = row[j];
+      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diag + (a[i - 1] == b[j - 1] ? 0 : 1)});
+      diag = up;
+    }
+  }
+  return row[b.size()];
+}
+
+namespace {
+
+// The nearest of `names` to `word`, or "" when none is close (more than a third of the word
+// differs, and it is not a prefix either).
+std::string nearest(const std::string& word, const std::vector<std::string>& names) {
+  std::string best;
+  size_t best_d = std::string::npos;
+  for (const auto& n : names) {
+    size_t d = edit_distance(word, n);
+    if (n.rfind(word, 0) == 0 && word.size() >= 3) d = std::min<size_t>(d, 1);  // "--dur" for "--duration"
+    if (d < best_d) best_d = d, best = n;
+  }
+  return best_d <= std::max<size_t>(2, word.size() / 3) ? best : std::string();
+}
+
+std::vector<std::string> command_names(const CLI::App& root) {
+  std::vector<std::string> names;
+  for (const CLI::App* s : root.get_subcommands([](const CLI::App*) { return true; })) names.push_back(s->get_name());
+  return names;
+}
+
+std::string join(const std::vector<std::string>& v) {
+  std::string s;
+  for (const auto& x : v) s += (s.empty() ? "" : ", ") + x;
+  return s;
+}
+
+std::vector<std::string> long_option_names(const CLI::App& app) {
+  std::vector<std::string> names;
+  for (const CLI::Option* o : app.get_options()) {
+    for (const auto& l : o->get_lnames()) names.push_back("--" + l);
+    for (const auto& s : o->get_snames()) names.push_back("-" + s);
+  }
+  return names;
+}
+
+// The unit an option's help text states ("Time step, s (...)" -> seconds), or "".
+std::string unit_of(const std::string& help) {
+  auto has = [&](const char* s) { return help.find(s) != std::string::npos; };
+  if (has("m/s")) return "metres per second";
+  if (has(", s ") || has(", s,") || has(", s(") || (help.size() >= 3 && help.compare(help.size() - 3, 3, ", s") == 0) ||
+      has("seconds") || has("Seconds") || has(" s)") || has("(s)"))
+    return "seconds";
+  if (has("degrees")) return "degrees";
+  if (has("Hz")) return "hertz";
+  if (has("pixels")) return "pixels";
+  if (has("bytes")) return "bytes";
+  if (has(", m") || has("metres")) return "metres";
+  return "";
+}
+
+// The subcommand being parsed when the error came (the deepest one that was used), or root.
+CLI::App* active_app(CLI::App& root) {
+  CLI::App* app = &root;
+  for (;;) {
+    auto subs = app->get_subcommands();
+    if (subs.empty()) return app;
+    app = subs.back();
+  }
+}
+
+std::string command_path(const CLI::App& root, const CLI::App* app) {
+  return app == &root ? std::string("treesway") : "treesway " + app->get_name();
+}
+
+}  // namespace
+
+bool report_unknown_command(CLI::App& root, int argc, char** argv) {
+  for (int i = 1; i < argc; ++i) {
+    const std::string w = argv[i];
+    if (!w.empty() && w[0] == '-') continue;  // --help, --version
+    const auto names = command_names(root);
+    if (std::find(names.begin(), names.end(), w) != names.end()) return false;
+    const std::string near = nearest(w, names);
+    std::fprintf(stderr, "treesway: error: unknown command '%s'%s\ncommands: %s\nRun 'treesway --help' for what each does.\n",
+                 w.c_str(), near.empty() ? "" : ("; did you mean '" + near + "'?").c_str(), join(names).c_str());
+    return true;
+  }
+  return false;
+}
+
+int report_parse_error(CLI::App& root, const CLI::ParseError& e) {
+  // By type, not get_name(): some CLI11 errors carry the app's name there instead.
+  if (dynamic_cast<const CLI::Success*>(&e) || dynamic_cast<const CLI::CallForHelp*>(&e) ||
+      dynamic_cast<const CLI::CallForAllHelp*>(&e) || dynamic_cast<const CLI::CallForVersion*>(&e))
+    return root.exit(e);
+  CLI::App* app = active_app(root);
+  const std::string cmd = command_path(root, app);
+  if (dynamic_cast<const CLI::RequiredError*>(&e) && app == &root) {
+    std::fprintf(stderr, "treesway: error: a command is required: one of %s\nRun 'treesway --help' for what each does.\n",
+                 join(command_names(root)).c_str());
+    return 2;
+  }
+  if (dynamic_cast<const CLI::ExtrasError*>(&e)) {
+    // Left-over arguments may sit with the subcommand or with the root (CLI11 moves what a
+    // subcommand cannot match up to its parent): look at all of them.
+    const auto extras = root.remaining(true);
+    auto flag = std::find_if(extras.begin(), extras.end(), [](const std::string& s) { return s.size() > 1 && s[0] == '-'; });
+    if (flag != extras.end()) {
+      std::string name = *flag;
+      const size_t eq = name.find('=');
+      if (eq != std::string::npos) name = name.substr(0, eq);
+      const std::string near = nearest(name, long_option_names(*app));
+      std::fprintf(stderr, "%s: error: unknown option '%s'%s\nRun '%s --help' for its options.\n", cmd.c_str(), name.c_str(),
+                   near.empty() ? "" : ("; did you mean '" + near + "'?").c_str(), cmd.c_str());
+    } else if (!extras.empty()) {
+      std::fprintf(stderr,
+                   "%s: error: unexpected argument '%s': the command takes only options, written --name VALUE\n"
+                   "Run '%s --help' for its options.\n",
+                   cmd.c_str(), extras.front().c_str(), cmd.c_str());
+    } else {
+      std::fprintf(stderr, "%s: error: %s\n", cmd.c_str(), e.what());
+    }
+    return 2;
+  }
+  if (dynamic_cast<const CLI::ConversionError*>(&e)) {
+    // "Could not convert: --dt = 0.1s"
+    const std::string msg = e.what(), head = "Could not convert: ";
+    const size_t eq = msg.find(" = ");
+    if (msg.rfind(head, 0) == 0 && eq != std::string::npos) {
+      const std::string name = msg.substr(head.size(), eq - head.size()), value = msg.substr(eq + 3);
+      const CLI::Option* o = app->get_option_no_throw(name);
+      const std::string unit = o ? unit_of(o->get_description()) : std::string();
+      std::fprintf(stderr, "%s: error: %s: '%s' is not a number%s\n", cmd.c_str(), name.c_str(), value.c_str(),
+                   unit.empty() ? "" : ("; give the number alone, in " + unit + " (e.g. " + name + " 0.5)").c_str());
+      return 2;
+    }
+  }
+  std::fprintf(stderr, "%s: error: %s\nRun '%s --help' for its options.\n", cmd.c_str(), e.what(), cmd.c_str());
+  return 2;
 }
 
 }  // namespace treesway::app

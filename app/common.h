@@ -1,15 +1,19 @@
-// Options shared by several commands: where the tree or scene comes from, the seed, limits.
+// Options shared by several commands: where the tree or scene comes from, the seed, the wind,
+// limits, and the command-line parser's error messages.
 #pragma once
 
 #include <CLI/CLI.hpp>
 
 #include <cstdint>
+#include <limits>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "treesway/core/limits.h"
 #include "treesway/sim/scene.h"
 #include "treesway/tree/tree_params.h"
+#include "treesway/wind/wind_params.h"
 
 namespace treesway::app {
 
@@ -18,23 +22,55 @@ struct TreeSource {
   std::string preset;
   std::string tree_file;
   uint64_t seed = 1;
-  /// The species the user named (default preset "spruce" when neither flag is given).
-  TreeParams load() const;
-  std::string label() const;  ///< "preset spruce" or the file path
+  /// The species the user named (default preset "spruce" when neither flag is given); a tree
+  /// file is read under limits.max_file_bytes.
+  TreeParams load(const Limits& limits = {}) const;
+  /// "preset spruce", or for a tree file its `name` key and path ("'my oak' from my_oak.toml";
+  /// the path alone without `params` or a name).
+  std::string label(const TreeParams* params = nullptr) const;
 };
 void add_tree_options(CLI::App* cmd, TreeSource& src);
 
-/// --scene FILE | --preset NAME (a one-tree scene in default wind), --seed N.
+/// --scene FILE | --preset NAME | --tree FILE (the last two: a one-tree scene in default
+/// wind), --seed N (the tree's seed; not with --scene, whose trees carry their own).
 struct SceneSource {
   std::string scene_file;
   std::string preset;
+  std::string tree_file;
   uint64_t seed = 1;
   SceneDesc load(const Limits& limits) const;
 };
 void add_scene_options(CLI::App* cmd, SceneSource& src);
 
-/// --max-segments, --max-leaves, --max-trees, --max-frames, --max-image-side, --max-points.
+/// --beaufort, --wind-speed, --wind-direction: change the scene's wind before simulating. The
+/// same flags on every command that runs wind (simulate, render, view, export; wind itself
+/// takes them as the names of its --speed / --direction).
+struct WindOverrides {
+  double speed = std::numeric_limits<double>::quiet_NaN();
+  double direction = std::numeric_limits<double>::quiet_NaN();
+  int beaufort = -1;
+  void add(CLI::App* cmd);
+  /// Validates the given flags (InputError naming the flag) and applies them.
+  void apply(WindParams& wind) const;
+};
+
+/// --max-segments, --max-leaves, --max-trees, --max-frames, --max-image-side, --max-points,
+/// --max-file-size.
 void add_limit_options(CLI::App* cmd, Limits& limits);
+
+/// A check for integer options that must not be negative: CLI11 reads "-1" into a uint64_t
+/// as 18446744073709551615; this rejects it with a message naming what is allowed.
+CLI::Validator non_negative_integer();
+
+/// Prints a parser error the way the rest of treesway reports bad input (what was wrong, the
+/// nearest valid command or option, what units a number is in) and returns the exit code.
+int report_parse_error(CLI::App& root, const CLI::ParseError& e);
+/// Before parsing: an unknown command word (argv[1] .. is not a command) is reported with the
+/// list of commands and the nearest one; returns true when it did so.
+bool report_unknown_command(CLI::App& root, int argc, char** argv);
+
+/// Edit distance (insertions, deletions, substitutions), for "did you mean" suggestions.
+size_t edit_distance(const std::string& a, const std::string& b);
 
 inline constexpr const char* kDefaultPreset = "spruce";
 

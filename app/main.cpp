@@ -4,6 +4,7 @@
 #include <exception>
 
 #include "command.h"
+#include "common.h"
 #include "progress.h"
 #include "treesway/core/error.h"
 #include "treesway/core/progress.h"
@@ -26,10 +27,11 @@ int main(int argc, char** argv) {
   std::sort(registry.begin(), registry.end(), [](const CommandInfo& a, const CommandInfo& b) { return a.order < b.order; });
   for (auto& c : registry) c.setup(root);
   install_interrupt_handler();
+  if (report_unknown_command(root, argc, argv)) return kExitBadInput;
   try {
     root.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    const int rc = root.exit(e);
+    const int rc = report_parse_error(root, e);
     return rc == 0 ? 0 : kExitBadInput;
   } catch (const treesway::InputError& e) {
     std::fprintf(stderr, "treesway: error: %s\n", e.what());

@@ -10,28 +10,6 @@
 
 namespace treesway::app {
 
-void WindOverrides::add(CLI::App* cmd) {
-  auto* s = cmd->add_option("--wind-speed", speed, "Mean wind speed at 10 m, m/s (overrides the scene's), 0..100");
-  auto* b = cmd->add_option("--beaufort", beaufort, "Wind of this Beaufort force, 0..12 (sets speed, turbulence and gusts)");
-  s->excludes(b);
-  cmd->add_option("--wind-direction", direction, "Direction the wind blows to, degrees counter-clockwise from +x");
-}
-
-void WindOverrides::apply(WindParams& wind) const {
-  if (beaufort >= 0 || beaufort < -1) {
-    require_range(beaufort, 0, 12, "Beaufort force", {"", 0, "--beaufort"});
-    apply_beaufort(wind, beaufort);
-  }
-  if (!std::isnan(speed)) {
-    require_range(speed, 0.0, 100.0, "wind speed", {"", 0, "--wind-speed"}, "m/s");
-    wind.mean_speed = speed;
-  }
-  if (!std::isnan(direction)) {
-    require_range(direction, -3600.0, 3600.0, "wind direction", {"", 0, "--wind-direction"}, "degrees");
-    wind.direction_deg = direction;
-  }
-}
-
 void LookOptions::add(CLI::App* cmd) {
   std::string presets;
   for (const auto& n : render::camera_preset_names()) presets += (presets.empty() ? "" : ", ") + n;

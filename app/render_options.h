@@ -1,5 +1,5 @@
 // Options shared by `treesway render` and `treesway view`: camera, image quality, leaf
-// texture, wind overrides. Only built with the renderer (TREESWAY_HAVE_RENDER).
+// texture (wind overrides: common.h). Only built with the renderer (TREESWAY_HAVE_RENDER).
 #pragma once
 
 #ifdef TREESWAY_HAVE_RENDER
@@ -9,21 +9,13 @@
 #include <limits>
 #include <string>
 
+#include "common.h"
 #include "treesway/core/limits.h"
 #include "treesway/render/camera.h"
 #include "treesway/render/renderer.h"
 #include "treesway/wind/wind_params.h"
 
 namespace treesway::app {
-
-/// --wind-speed, --wind-direction, --beaufort: change the scene's wind before simulating.
-struct WindOverrides {
-  double speed = std::numeric_limits<double>::quiet_NaN();
-  double direction = std::numeric_limits<double>::quiet_NaN();
-  int beaufort = -1;
-  void add(CLI::App* cmd);
-  void apply(WindParams& wind) const;
-};
 
 /// --camera, --camera-distance, --camera-height, --camera-yaw, --camera-target-height, --fov,
 /// --orbit-period; --msaa, --shadow-map, --leaf-texture, --sun-elevation, --sun-azimuth.

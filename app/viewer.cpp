@@ -24,6 +24,7 @@
 #include "treesway/core/error.h"
 #include "treesway/render/renderer.h"
 #include "treesway/render/scene_view.h"
+#include "treesway/sim/measure.h"
 #include "treesway/tree/tree_params.h"
 #include "treesway/wind/wind_params.h"
 
@@ -117,11 +118,8 @@ void Viewer::rebuild() {
     auto scene = std::make_unique<Scene>(a_.desc, a_.limits);
     scene_ = std::move(scene);
     render::add_scene(*renderer_, *scene_);
-    // The plotted tip: the highest segment tip of the first tree (the leader of a conifer).
-    const auto& sk = scene_->tree(0).skeleton;
-    tip_segment_ = 0;
-    for (size_t i = 0; i < sk.size(); ++i)
-      if (sk.tip(i).z > sk.tip(tip_segment_).z) tip_segment_ = i;
+    // The plotted point: the first tree's top, as `treesway simulate` reports it.
+    tip_segment_ = top_segment(scene_->tree(0).skeleton);
     error_.clear();
   } catch (const std::exception& e) {
     error_ = e.what();  // keep the old scene; show why the new one was refused
@@ -381,7 +379,7 @@ void Viewer::draw_panels() {
   ImGui::PlotLines("wind speed", wind_hist_.values.data(), static_cast<int>(wind_hist_.values.size()),
                    static_cast<int>(wind_hist_.next), overlay, 0.0f, FLT_MAX, ImVec2(0, 60));
   std::snprintf(overlay, sizeof overlay, "%.3f m", tip_hist_.latest());
-  ImGui::PlotLines("tip displacement", tip_hist_.values.data(), static_cast<int>(tip_hist_.values.size()),
+  ImGui::PlotLines("top displacement", tip_hist_.values.data(), static_cast<int>(tip_hist_.values.size()),
                    static_cast<int>(tip_hist_.next), overlay, 0.0f, FLT_MAX, ImVec2(0, 60));
   const auto& s = renderer_->stats();
   ImGui::Text("fps %.1f   sim %.2f ms   draw %.2f ms", io.Framerate, sim_ms_, draw_ms_);
@@ -403,7 +401,7 @@ void Viewer::save_window_png(const std::string& path) {
   const size_t row = static_cast<size_t>(w) * 3;
   for (int y = 0; y < h; ++y) std::copy_n(&raw[static_cast<size_t>(h - 1 - y) * row], row, img.at(0, y));
   render::write_png(path, img);
-  std::printf("screenshot: %s\n", path.c_str());
+  if (!a_.quiet) std::printf("screenshot: %s\n", path.c_str());
   std::fflush(stdout);
 }
 
@@ -484,9 +482,7 @@ void Viewer::run() {
     step_once_ = false;
 
     const Vec3 rest_tip = scene_->tree(0).skeleton.tip(tip_segment_);
-    const Pose& pose = scene_->pose(0);
-    const Vec3 posed_tip = pose.base[tip_segment_] + pose.rotation[tip_segment_] * (kUp * scene_->tree(0).skeleton.length[tip_segment_]);
-    tip_hist_.push(glm::length(posed_tip - rest_tip));
+    tip_hist_.push(glm::length(tip_displacement(scene_->tree(0).skeleton, scene_->pose(0), tip_segment_)));
     const Vec3 probe = Vec3(scene_->instance_matrix(0) * Vec4(0.0f, 0.0f, 0.7f * rest_tip.z, 1.0f));
     wind_hist_.push(glm::length(scene_->wind().velocity(probe, scene_->time())));
 

@@ -20,6 +20,7 @@ struct ViewerArgs {
   std::string screenshot;          ///< with frames > 0: save the window here after `frames` frames and quit
   int frames = 0;
   int threads = 1;
+  bool quiet = false;  ///< no console messages (the screenshot line)
 };
 
 /// Runs until the window closes. No display: RuntimeError suggesting `treesway render`.

@@ -12,8 +12,8 @@ fail() { echo "FAIL: $*"; exit 1; }
 "$T" simulate --preset birch --duration 20 --dt 0.04 --csv "$W/a.csv" --plot "$W/a.svg" -q >"$W/out.txt" 2>"$W/err.txt" ||
   fail "simulate failed: $(cat "$W/err.txt")"
 grep -q "dominant sway frequency" "$W/out.txt" || fail "no dominant frequency line: $(cat "$W/out.txt")"
-grep -q "peak trunk-tip deflection" "$W/out.txt" || fail "no peak deflection line"
-head -1 "$W/a.csv" | grep -q "^time_s,tree0_wind_mps,tree0_trunk_tip_m" || fail "CSV header: $(head -1 "$W/a.csv")"
+grep -q "peak top displacement" "$W/out.txt" || fail "no peak displacement line"
+head -1 "$W/a.csv" | grep -q "^time_s,tree0_wind_mps,tree0_top_m" || fail "CSV header: $(head -1 "$W/a.csv")"
 rows=$(($(wc -l <"$W/a.csv") - 1))
 [ "$rows" -eq 501 ] || fail "expected 501 CSV rows (t = 0 .. 20 s at 0.04 s), got $rows"
 grep -q "<svg" "$W/a.svg" || fail "not an SVG"

@@ -57,48 +57,78 @@ BendMeter::BendMeter(const Skeleton& rest) : parent_(rest.parent), rest_rel_(res
 }
 
 BendStats BendMeter::measure(const Pose& pose, double limit_rad, int threads) const {
-  // The bend of segment i is the angle of d = conj(rest_rel) * pose_rel, 2 acos(|d.w| / |d|);
-  // d.w is the 4-D dot product of the two quaternions and |d| = |pose_rel| (rest_rel is unit).
-  // So the largest bend is the smallest cosine c = |d.w| / |d|, found without an acos per
-  // segment, and "at the limit" is c <= cos(0.999 limit / 2).
+  // The bend of segment i is the angle of d = conj(rest_rel) * pose_rel with pose_rel =
+  // conj(parent's rotation) * rotation. With M = parent's rotation * rest_rel (the parent's
+  // frame carried to where segment i sits at rest), d = conj(M) * rotation, and
+  // sin^2(angle / 2) = |vec(d)|^2 / |d|^2: precise for small bends (no acos of a cosine near
+  // 1), monotonic in the angle (so the largest bend is the largest s2 and "at the limit" is
+  // s2 >= sin^2(0.999 limit / 2)), and with no square root or acos per segment. The
+  // quaternions are copied into blocks of separate x, y, z, w arrays first, so the
+  // arithmetic runs in SIMD lanes.
   const size_t n = parent_.size();
-  const double c_limit = limit_rad > 0.0 ? std::cos(0.5 * 0.999 * limit_rad) : -1.0;
+  const double sl = limit_rad > 0.0 ? std::sin(0.5 * 0.999 * limit_rad) : 2.0;
+  const float s2_limit = static_cast<float>(sl * sl);
   struct Part {
-    double min_c = 2.0;
+    float max_s2 = -1.0f, max_n2 = 1.0f;  // the largest s2 / n2 so far
     size_t arg = 0;
     std::vector<size_t> by_level;
   };
   // Fixed blocks, independent of the thread count: the partial results are reduced in block
   // order, so ties and counts come out the same at any thread count.
-  constexpr size_t kBlock = 4096;
+  constexpr size_t kBlock = 4096, kLanes = 256;
   const size_t blocks = (n + kBlock - 1) / kBlock;
   std::vector<Part> parts(blocks);
+  const Quat* rot = pose.rotation.data();
   parallel_for(blocks, threads, [&](size_t b0, size_t b1) {
+    alignas(64) float mx[kLanes], my[kLanes], mz[kLanes], mw[kLanes], qx[kLanes], qy[kLanes], qz[kLanes], qw[kLanes],
+        s2[kLanes], n2[kLanes];
     for (size_t b = b0; b < b1; ++b) {
       Part& p = parts[b];
       p.by_level.assign(levels_, 0);
-      const size_t e = std::min(n, (b + 1) * kBlock);
-      for (size_t i = b * kBlock; i < e; ++i) {
-        const int32_t j = parent_[i];
-        const Quat q = j >= 0 ? glm::conjugate(pose.rotation[size_t(j)]) * pose.rotation[i] : pose.rotation[i];
-        const Quat& r = rest_rel_[i];
-        const double dot = double(r.w) * q.w + double(r.x) * q.x + double(r.y) * q.y + double(r.z) * q.z;
-        const double len = std::sqrt(double(q.w) * q.w + double(q.x) * q.x + double(q.y) * q.y + double(q.z) * q.z);
-        const double c = std::min(1.0, std::abs(dot) / std::max(1e-12, len));
-        if (c < p.min_c) p.min_c = c, p.arg = i;
-        if (c <= c_limit) ++p.by_level[level_[i]];
+      const size_t end = std::min(n, (b + 1) * kBlock);
+      for (size_t c0 = b * kBlock; c0 < end; c0 += kLanes) {
+        const size_t m = std::min(kLanes, end - c0);
+        for (size_t k = 0; k < m; ++k) {
+          const size_t i = c0 + k;
+          const int32_t j = parent_[i];
+          const Quat& r = rest_rel_[i];
+          const Quat pr = j >= 0 ? rot[j] : Quat(1.0f, 0.0f, 0.0f, 0.0f);
+          // M = pr * r
+          mw[k] = pr.w * r.w - pr.x * r.x - pr.y * r.y - pr.z * r.z;
+          mx[k] = pr.w * r.x + pr.x * r.w + pr.y * r.z - pr.z * r.y;
+          my[k] = pr.w * r.y - pr.x * r.z + pr.y * r.w + pr.z * r.x;
+          mz[k] = pr.w * r.z + pr.x * r.y - pr.y * r.x + pr.z * r.w;
+          const Quat& q = rot[i];
+          qx[k] = q.x, qy[k] = q.y, qz[k] = q.z, qw[k] = q.w;
+        }
+        for (size_t k = 0; k < m; ++k) {
+          // d = conj(M) * q: w = M . q, vec = M.w q.v - q.w M.v - M.v x q.v
+          const float w = mw[k] * qw[k] + mx[k] * qx[k] + my[k] * qy[k] + mz[k] * qz[k];
+          const float vx = mw[k] * qx[k] - qw[k] * mx[k] - (my[k] * qz[k] - mz[k] * qy[k]);
+          const float vy = mw[k] * qy[k] - qw[k] * my[k] - (mz[k] * qx[k] - mx[k] * qz[k]);
+          const float vz = mw[k] * qz[k] - qw[k] * mz[k] - (mx[k] * qy[k] - my[k] * qx[k]);
+          const float v2 = vx * vx + vy * vy + vz * vz;
+          s2[k] = v2;
+          n2[k] = v2 + w * w;
+        }
+        // s2 / n2 compared without a division: a / b > c / d <=> a d > c b (b, d > 0).
+        for (size_t k = 0; k < m; ++k) {
+          if (s2[k] * p.max_n2 > p.max_s2 * n2[k]) p.max_s2 = s2[k], p.max_n2 = n2[k], p.arg = c0 + k;
+          if (s2[k] >= s2_limit * n2[k]) ++p.by_level[level_[c0 + k]];
+        }
       }
     }
   });
   BendStats s;
   s.at_limit_by_level.assign(levels_, 0);
-  double min_c = 2.0;
+  double max_s2 = -1.0;
   for (const Part& p : parts) {
-    if (p.min_c < min_c) min_c = p.min_c, s.max_segment = p.arg;
+    const double r = p.max_s2 < 0.0f ? -1.0 : double(p.max_s2) / std::max(double(p.max_n2), 1e-30);
+    if (r > max_s2) max_s2 = r, s.max_segment = p.arg;
     for (size_t l = 0; l < levels_; ++l) s.at_limit_by_level[l] += p.by_level[l];
   }
   for (size_t c : s.at_limit_by_level) s.at_limit += c;
-  s.max_rad = n ? 2.0 * std::acos(std::min(1.0, min_c)) : 0.0;
+  s.max_rad = n ? 2.0 * std::asin(std::sqrt(std::clamp(max_s2, 0.0, 1.0))) : 0.0;
   return s;
 }
 

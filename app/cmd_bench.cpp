@@ -14,6 +14,7 @@
 
 #include "command.h"
 #include "common.h"
+#include "sway_record.h"
 #include "treesway/core/error.h"
 #include "treesway/io/gltf_export.h"
 #include "treesway/sim/scene.h"
@@ -127,6 +128,58 @@ void bench_wind(const BenchOptions& o) {
   row("batched velocity_batch", si(4096.0 / batched) + "samples/s");
 }
 
+// 100 trees of the species on a 10 x 10 grid, 8 m apart, 5 seeds shared among them.
+SceneDesc forest_of_100(const BenchOptions& o) {
+  SceneDesc forest;
+  const SceneDesc one = o.one_tree();
+  forest.wind = one.wind;
+  forest.sim = one.sim;
+  for (int i = 0; i < 100; ++i) {
+    SceneTreeDesc t = one.trees[0];
+    t.seed = o.src.seed + static_cast<uint64_t>(i % 5);
+    t.position = Vec3(static_cast<float>(i % 10) * 8.0f, static_cast<float>(i / 10) * 8.0f, 0.0f);
+    forest.trees.push_back(t);
+  }
+  return forest;
+}
+
+// `treesway simulate`'s own loop (a step, then a row of statistics: wind at every tree, the
+// tops' displacement, the largest bend and the segments at the bend limit) against the solver
+// alone, on the 100-tree forest with leaves riding at simulate's default dt of 1/30 s.
+void bench_simulate_cli(const BenchOptions& o) {
+  std::printf("\nThe simulate command's loop against the solver alone (100 trees, leaves riding, dt 1/30 s)\n");
+  SceneDesc forest = forest_of_100(o);
+  forest.sim.leaf_dynamics = false;
+  Scene solver_only(forest), command(forest);
+  const double dir = radians(forest.wind.direction_deg);
+  SwayRecord rec(command, o.threads, radians(forest.sim.max_bend_deg), -1,
+                 Vec3(float(std::cos(dir)), float(std::sin(dir)), 0.0f));
+  double segs = 0.0;
+  for (size_t i = 0; i < solver_only.tree_count(); ++i) segs += static_cast<double>(solver_only.tree(i).skeleton.size());
+  const double dt = 1.0 / 30.0;
+  solver_only.step(dt, o.threads);
+  command.step(dt, o.threads);
+  rec.sample();
+  const double t_solver = best_time(o.seconds, [&] {
+    for (int k = 0; k < 6; ++k) solver_only.step(dt, o.threads);
+  }) / 6.0;
+  const double t_command = best_time(o.seconds, [&] {
+    for (int k = 0; k < 6; ++k) {
+      command.step(dt, o.threads);
+      rec.sample();
+    }
+  }) / 6.0;
+  const double t_stats = best_time(o.seconds, [&] {
+    for (int k = 0; k < 6; ++k) rec.sample();
+  }) / 6.0;
+  char note[128];
+  std::snprintf(note, sizeof note, "%.0f segments, %.2f ms/step; statistics alone %.2f ms/row", segs, t_solver * 1e3, t_stats * 1e3);
+  row("solver alone, " + std::to_string(o.threads) + " thread(s)", si(segs / t_solver) + "segment-steps/s", note);
+  std::snprintf(note, sizeof note, "%.2f ms/step, %.0f %% of the solver's speed", t_command * 1e3,
+                100.0 * t_solver / t_command);
+  row("as treesway simulate (statistics every step)", si(segs / t_command) + "segment-steps/s", note);
+}
+
 void bench_sim(const BenchOptions& o) {
   std::printf("\nSway simulation (%s, wind included; kernels: %s)\n", o.label.c_str(), sway_kernel_isa());
   for (SolverKind solver : {SolverKind::Beam, SolverKind::Paper}) {
@@ -148,16 +201,7 @@ void bench_sim(const BenchOptions& o) {
   }
   // A forest of 100 trees, parallel over trees: the sway solver alone (leaves riding on their
   // segments), then with the leaves' flutter, whose count is about three times the segments'.
-  SceneDesc forest;
-  const SceneDesc one = o.one_tree();
-  forest.wind = one.wind;
-  forest.sim = one.sim;
-  for (int i = 0; i < 100; ++i) {
-    SceneTreeDesc t = one.trees[0];
-    t.seed = o.src.seed + static_cast<uint64_t>(i % 5);
-    t.position = Vec3(static_cast<float>(i % 10) * 8.0f, static_cast<float>(i / 10) * 8.0f, 0.0f);
-    forest.trees.push_back(t);
-  }
+  SceneDesc forest = forest_of_100(o);
   for (bool leaves : {false, true}) {
     forest.sim.leaf_dynamics = leaves;
     Scene scene(forest);
@@ -251,7 +295,7 @@ const RegisterCommand reg(90, [](CLI::App& root) {
   cmd->add_flag("!--no-render", opts->render, "Skip the rendering rows");
   cmd->add_option("--only", opts->only, "Run only these parts (comma-separated)")
       ->delimiter(',')
-      ->check(CLI::IsMember({"generation", "wind", "sim", "export", "render"}));
+      ->check(CLI::IsMember({"generation", "wind", "sim", "simulate-cli", "export", "render"}));
   cmd->callback([opts] {
     opts->params = opts->src.load();  // a bad preset or tree file -> InputError before any timing
     opts->label = opts->src.tree_file.empty() ? (opts->src.preset.empty() ? std::string(kDefaultPreset) : opts->src.preset) : opts->src.tree_file;
@@ -259,6 +303,7 @@ const RegisterCommand reg(90, [](CLI::App& root) {
     if (opts->wants("generation")) bench_generation(*opts);
     if (opts->wants("wind")) bench_wind(*opts);
     if (opts->wants("sim")) bench_sim(*opts);
+    if (opts->wants("simulate-cli")) bench_simulate_cli(*opts);
     if (opts->wants("export")) bench_export(*opts);
 #ifdef TREESWAY_HAVE_RENDER
     if (opts->render && opts->wants("render")) bench_render(*opts);

@@ -15,6 +15,7 @@
 #include "treesway/core/progress.h"
 #include "treesway/io/atomic_file.h"
 #include "treesway/io/plot.h"
+#include "sway_record.h"
 #include "treesway/core/parallel.h"
 #include "treesway/sim/measure.h"
 #include "treesway/sim/scene.h"
@@ -95,90 +96,19 @@ void run(SimulateArgs& a) {
   const size_t branch_seg =
       have_branch ? size_t(t0.skeleton.branches[bt].first_segment + t0.skeleton.branches[bt].segment_count - 1) : 0;
 
-  // Per tree: its top (treesway/sim/measure.h), height (wind is reported at 2/3 of it) and a
-  // bend meter, shared by the instances of one template.
-  std::vector<size_t> top(nt), meter_of(nt);
-  std::vector<float> height(nt);
-  std::vector<BendMeter> meters;
-  std::vector<const Skeleton*> meter_skeleton;
-  for (size_t i = 0; i < nt; ++i) {
-    const Skeleton& s = scene.tree(i).skeleton;
-    top[i] = top_segment(s);
-    float h = 0.0f;
-    for (size_t k = 0; k < s.size(); ++k) h = std::max(h, s.tip(k).z);
-    height[i] = h;
-    auto it = std::find(meter_skeleton.begin(), meter_skeleton.end(), &s);
-    if (it == meter_skeleton.end()) {
-      meter_skeleton.push_back(&s);
-      meters.emplace_back(s);
-      it = meter_skeleton.end() - 1;
-    }
-    meter_of[i] = size_t(it - meter_skeleton.begin());
-  }
-  const Vec3 top0 = t0.skeleton.tip(top[0]);
   const double dir = radians(desc.wind.direction_deg);
   const Vec3 along(float(std::cos(dir)), float(std::sin(dir)), 0.0f);
   // The beam solver holds each segment's bend to max_bend; the paper solver has no limit.
   const bool has_limit = desc.sim.solver == SolverKind::Beam;
   const double limit_rad = has_limit ? radians(desc.sim.max_bend_deg) : 0.0;
-
-  std::vector<double> time;
-  std::vector<std::vector<double>> wind(nt), topd(nt), topx(nt), topy(nt);
-  std::vector<double> branchd, bend, limited, along0;
-  double peak = 0.0, peak_t = 0.0, peak_bend = 0.0;
-  size_t peak_tree = 0, samples_limited = 0, most_limited = 0, segments = 0, leaves = 0;
-  std::vector<size_t> limited_by_level;
-  for (size_t i = 0; i < nt; ++i) segments += scene.tree(i).skeleton.size(), leaves += scene.tree(i).leaves.count();
-
-  // One sample: per tree (in parallel over the trees, or over one tree's segments), the wind
-  // at the tree, its top's displacement and its bend figures, written to the tree's own slot
-  // and gathered in tree order, so the series do not depend on the thread count.
-  struct TreeSample {
-    double wind = 0.0;
-    Vec3 d{0.0f};
-    BendStats bend;
-  };
-  std::vector<TreeSample> ts(nt);
-  auto measure_tree = [&](size_t i, int inner_threads) {
-    const double t = scene.time();
-    const Mat4 m = scene.instance_matrix(i);
-    const Vec3 probe = Vec3(m * Vec4(0.0f, 0.0f, 2.0f / 3.0f * height[i], 1.0f));
-    const Vec3 u = scene.wind().velocity(probe, t);
-    ts[i].wind = std::hypot(double(u.x), double(u.y));
-    ts[i].d = top_displacement_world(scene, i, top[i]);  // world axes: turned by the instance's yaw
-    ts[i].bend = meters[meter_of[i]].measure(scene.pose(i), limit_rad, inner_threads);
-  };
-  auto sample = [&]() {
-    const double t = scene.time();
-    time.push_back(t);
-    if (nt == 1) measure_tree(0, threads);
-    else parallel_for(nt, threads, [&](size_t b, size_t e) {
-      for (size_t i = b; i < e; ++i) measure_tree(i, 1);
-    });
-    double b = 0.0;
-    size_t lim = 0;
-    for (size_t i = 0; i < nt; ++i) {
-      const Vec3 d = ts[i].d;
-      wind[i].push_back(ts[i].wind);
-      const double h = std::hypot(double(d.x), double(d.y));
-      topd[i].push_back(h);
-      topx[i].push_back(d.x);
-      topy[i].push_back(d.y);
-      if (h > peak) peak = h, peak_t = t, peak_tree = i;
-      if (i == 0) along0.push_back(glm::dot(d, along));
-      b = std::max(b, degrees(ts[i].bend.max_rad));
-      lim += ts[i].bend.at_limit;
-      const auto& lv = ts[i].bend.at_limit_by_level;
-      if (limited_by_level.size() < lv.size()) limited_by_level.resize(lv.size(), 0);
-      for (size_t l = 0; l < lv.size(); ++l) limited_by_level[l] += lv[l];
-    }
-    if (have_branch) branchd.push_back(glm::length(tip_displacement(t0.skeleton, scene.pose(0), branch_seg)));
-    bend.push_back(b);
-    limited.push_back(double(lim));
-    peak_bend = std::max(peak_bend, b);
-    if (lim > 0) ++samples_limited;
-    most_limited = std::max(most_limited, lim);
-  };
+  SwayRecord rec(scene, threads, limit_rad, have_branch ? long(branch_seg) : -1L, along);
+  const auto& top = rec.top;
+  const Vec3 top0 = t0.skeleton.tip(top[0]);
+  const auto &time = rec.time, &branchd = rec.branchd, &bend = rec.bend, &limited = rec.limited, &along0 = rec.along0;
+  const auto &wind = rec.wind, &topd = rec.topd, &topx = rec.topx, &topy = rec.topy;
+  const auto& limited_by_level = rec.limited_by_level;
+  const size_t segments = rec.segments, leaves = rec.leaves;
+  auto sample = [&] { rec.sample(); };
 
   if (!a.quiet)
     std::fprintf(stderr, "simulate: %zu tree(s), %zu segments, %zu leaves, %s solver, dt %.4g s, %zu steps%s\n", nt,
@@ -199,6 +129,8 @@ void run(SimulateArgs& a) {
   }
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   bar.finish();
+  const double peak = rec.peak, peak_t = rec.peak_t, peak_bend = rec.peak_bend;
+  const size_t peak_tree = rec.peak_tree, samples_limited = rec.samples_limited, most_limited = rec.most_limited;
   for (double v : along0)
     if (!std::isfinite(v)) throw RuntimeError("the simulation produced a non-finite pose (please report this)");
 

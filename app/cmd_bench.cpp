@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <ctime>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -160,24 +161,35 @@ void bench_simulate_cli(const BenchOptions& o) {
   solver_only.step(dt, o.threads);
   command.step(dt, o.threads);
   rec.sample();
-  const double t_solver = best_time(o.seconds, [&] {
-    for (int k = 0; k < 6; ++k) solver_only.step(dt, o.threads);
-  }) / 6.0;
-  const double t_command = best_time(o.seconds, [&] {
-    for (int k = 0; k < 6; ++k) {
-      command.step(dt, o.threads);
-      rec.sample();
-    }
-  }) / 6.0;
-  const double t_stats = best_time(o.seconds, [&] {
-    for (int k = 0; k < 6; ++k) rec.sample();
-  }) / 6.0;
-  char note[128];
-  std::snprintf(note, sizeof note, "%.0f segments, %.2f ms/step; statistics alone %.2f ms/row", segs, t_solver * 1e3, t_stats * 1e3);
-  row("solver alone, " + std::to_string(o.threads) + " thread(s)", si(segs / t_solver) + "segment-steps/s", note);
-  std::snprintf(note, sizeof note, "%.2f ms/step, %.0f %% of the solver's speed", t_command * 1e3,
-                100.0 * t_solver / t_command);
-  row("as treesway simulate (statistics every step)", si(segs / t_command) + "segment-steps/s", note);
+  // Wall time (what a user waits) and process CPU time (all threads; robust when the machine
+  // is shared, as the pool's workers sleep rather than spin while they wait), best of the reps.
+  auto cpu_now = [] {
+    timespec ts{};
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+    return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+  };
+  auto measure = [&](const std::function<void()>& fn, double& wall, double& cpu) {
+    cpu = 1e300;
+    wall = best_time(o.seconds, [&] {
+      const double c0 = cpu_now();
+      for (int k = 0; k < 6; ++k) fn();
+      cpu = std::min(cpu, cpu_now() - c0);
+    }) / 6.0;
+    cpu /= 6.0;
+  };
+  double w_solver = 0, c_solver = 0, w_command = 0, c_command = 0, w_stats = 0, c_stats = 0;
+  measure([&] { solver_only.step(dt, o.threads); }, w_solver, c_solver);
+  measure([&] { command.step(dt, o.threads), rec.sample(); }, w_command, c_command);
+  measure([&] { rec.sample(); }, w_stats, c_stats);
+  char note[160];
+  std::snprintf(note, sizeof note, "%.0f segments, %.2f ms/step wall, %.2f ms CPU", segs, w_solver * 1e3, c_solver * 1e3);
+  row("solver alone, " + std::to_string(o.threads) + " thread(s)", si(segs / w_solver) + "segment-steps/s", note);
+  std::snprintf(note, sizeof note, "%.2f ms/step wall, %.2f ms CPU: %.0f %% of the solver's speed (CPU: %.0f %%)",
+                w_command * 1e3, c_command * 1e3, 100.0 * w_solver / w_command, 100.0 * c_solver / c_command);
+  row("as treesway simulate (statistics every step)", si(segs / w_command) + "segment-steps/s", note);
+  std::snprintf(note, sizeof note, "%.2f ms/row wall, %.2f ms CPU (%.0f %% of a solver step's CPU)", w_stats * 1e3,
+                c_stats * 1e3, 100.0 * c_stats / c_solver);
+  row("the statistics alone", "", note);
 }
 
 void bench_sim(const BenchOptions& o) {

@@ -22,6 +22,7 @@ struct SwayRecord {
     const size_t nt = scene.tree_count();
     top.resize(nt), meter_of_.resize(nt), height_.resize(nt);
     wind.resize(nt), topd.resize(nt), topx.resize(nt), topy.resize(nt), per_tree_.resize(nt);
+    probes_.resize(nt), winds_.resize(nt);
     std::vector<const Skeleton*> meter_skeleton;
     for (size_t i = 0; i < nt; ++i) {
       const Skeleton& s = scene.tree(i).skeleton;
@@ -49,6 +50,10 @@ struct SwayRecord {
     const size_t nt = scene_.tree_count();
     const double t = scene_.time();
     time.push_back(t);
+    // The wind at every tree in one batched call (faster per point, the same values).
+    for (size_t i = 0; i < nt; ++i)
+      probes_[i] = Vec3(scene_.instance_matrix(i) * Vec4(0.0f, 0.0f, 2.0f / 3.0f * height_[i], 1.0f));
+    scene_.wind().velocity_batch(probes_.data(), nt, t, winds_.data());
     if (nt == 1) measure_tree(0, threads_);
     else parallel_for(nt, threads_, [&](size_t b, size_t e) {
       for (size_t i = b; i < e; ++i) measure_tree(i, 1);
@@ -95,9 +100,7 @@ struct SwayRecord {
     BendStats bend;
   };
   void measure_tree(size_t i, int inner_threads) {
-    const Mat4 m = scene_.instance_matrix(i);
-    const Vec3 probe = Vec3(m * Vec4(0.0f, 0.0f, 2.0f / 3.0f * height_[i], 1.0f));
-    const Vec3 u = scene_.wind().velocity(probe, scene_.time());
+    const Vec3 u = winds_[i];
     per_tree_[i].wind = std::hypot(double(u.x), double(u.y));
     per_tree_[i].d = top_displacement_world(scene_, i, top[i]);  // world axes: turned by the instance's yaw
     per_tree_[i].bend = meters_[meter_of_[i]].measure(scene_.pose(i), limit_rad_, inner_threads);
@@ -112,6 +115,7 @@ struct SwayRecord {
   std::vector<size_t> tops_, meter_of_;
   std::vector<float> heights_, height_;
   std::vector<TreeSample> per_tree_;
+  std::vector<Vec3> probes_, winds_;
 };
 
 }  // namespace treesway::app

@@ -136,6 +136,8 @@ void run(SimulateArgs& a) {
 
   char top_text[160];
   std::snprintf(top_text, sizeof top_text, "tip of segment %zu at %.2f m height", top[0], double(top0.z));
+  char top_short[96];
+  std::snprintf(top_short, sizeof top_short, "segment %zu, %.2f m up", top[0], double(top0.z));
   if (!a.csv.empty()) {
     // Per tree: wind at 2/3 of its height, and the displacement of its top (the highest point
     // of the main axis through the crown, treesway/sim/measure.h top_segment) from rest.
@@ -159,7 +161,7 @@ void run(SimulateArgs& a) {
   if (!a.plot.empty()) {
     const size_t shown = std::min<size_t>(nt, 6);
     Plot pw{"Wind at the trees (2/3 of tree height)", "time t (s)", "horizontal wind speed (m/s)", {}};
-    Plot pd{std::string("Displacement of each tree's top, the highest point of its main axis (tree 0: ") + top_text + ")", "time t (s)",
+    Plot pd{std::string("Top displacement: highest point of the main axis (tree 0: ") + top_short + ")", "time t (s)",
             "horizontal displacement (m)", {}};
     for (size_t i = 0; i < shown; ++i) {
       PlotSeries w;
@@ -184,10 +186,15 @@ void run(SimulateArgs& a) {
     sb.x = time;
     sb.y = bend;
     Plot pbend{"Largest bend of a segment", "time t (s)", "bend (degrees)", {sb}};
+    // From 0 to above the limit: a run held at the limit would otherwise zoom into rounding.
+    pbend.y_min = 0.0;
+    pbend.y_max = 1.1 * std::max(rec.peak_bend, has_limit ? desc.sim.max_bend_deg : 0.0) + 1e-9;
     if (has_limit) {
       pbend.title += " (the solver's limit max_bend: " + std::to_string(int(std::lround(desc.sim.max_bend_deg))) + " degrees)";
-      pbend.series.push_back({"max_bend", {time.front(), time.back()}, {desc.sim.max_bend_deg, desc.sim.max_bend_deg},
-                              SeriesStyle::Line, "#555555"});
+      // Drawn first, so the bend's own line stays visible where it sits at the limit.
+      pbend.series.insert(pbend.series.begin(),
+                          PlotSeries{"max_bend (the solver holds bends here)", {time.front(), time.back()},
+                                     {desc.sim.max_bend_deg, desc.sim.max_bend_deg}, SeriesStyle::Line, "#999999"});
     }
     std::vector<Plot> panels{pw, pd};
     if (have_branch) {

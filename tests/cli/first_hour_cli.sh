@@ -74,7 +74,7 @@ cmp -s "$work/w1.csv" "$work/w2.csv" || die "wind --speed and --wind-speed diffe
 grep -qE "^top \(tree 0\): tip of segment [0-9]+ at [0-9.]+ m height, the highest point of the main axis" "$work/oak.txt" ||
   die "the summary does not say which point is the top: $(cat "$work/oak.txt")"
 head -1 "$work/oak.csv" | grep -q "^time_s,tree0_wind_mps,tree0_top_m,tree0_top_x_m,tree0_top_y_m," || die "CSV header: $(head -1 "$work/oak.csv")"
-grep -q "Displacement of each tree's top, the highest point of its main axis" "$work/oak.svg" || die "the plot does not name the point"
+grep -q "Top displacement: highest point of the main axis" "$work/oak.svg" || die "the plot does not name the point"
 # The oak's top is its crown's top, near its full height, not the 6 m trunk shoot's tip.
 height=$("$ts" info --preset oak | grep -oE "^height: +[0-9.]+" | grep -oE "[0-9.]+$")
 toph=$(grep -oE "at [0-9.]+ m height" "$work/oak.txt" | grep -oE "[0-9.]+")

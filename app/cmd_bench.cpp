@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <ctime>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -14,6 +15,7 @@
 
 #include "command.h"
 #include "common.h"
+#include "sway_record.h"
 #include "treesway/core/error.h"
 #include "treesway/io/gltf_export.h"
 #include "treesway/sim/scene.h"
@@ -34,7 +36,20 @@ struct BenchOptions {
   double seconds = 0.5;  // time budget per measurement
   int threads = 2;
   bool render = true;
-  std::string preset = kDefaultPreset;
+  TreeSource src;  // --preset / --tree, --seed: the species of the simulation, export and render rows
+  TreeParams params;  // loaded once, before any timing
+  std::string label;
+  /// A one-tree scene of the species in default wind.
+  SceneDesc one_tree() const {
+    SceneDesc d;
+    SceneTreeDesc t;
+    t.species = label;
+    t.params = params;
+    t.seed = src.seed;
+    d.trees.push_back(std::move(t));
+    d.source = label;
+    return d;
+  }
   std::vector<std::string> only;  // parts to run; empty = all
   bool wants(const char* part) const { return only.empty() || std::find(only.begin(), only.end(), part) != only.end(); }
 };
@@ -114,11 +129,74 @@ void bench_wind(const BenchOptions& o) {
   row("batched velocity_batch", si(4096.0 / batched) + "samples/s");
 }
 
+// 100 trees of the species on a 10 x 10 grid, 8 m apart, 5 seeds shared among them.
+SceneDesc forest_of_100(const BenchOptions& o) {
+  SceneDesc forest;
+  const SceneDesc one = o.one_tree();
+  forest.wind = one.wind;
+  forest.sim = one.sim;
+  for (int i = 0; i < 100; ++i) {
+    SceneTreeDesc t = one.trees[0];
+    t.seed = o.src.seed + static_cast<uint64_t>(i % 5);
+    t.position = Vec3(static_cast<float>(i % 10) * 8.0f, static_cast<float>(i / 10) * 8.0f, 0.0f);
+    forest.trees.push_back(t);
+  }
+  return forest;
+}
+
+// `treesway simulate`'s own loop (a step, then a row of statistics: wind at every tree, the
+// tops' displacement, the largest bend and the segments at the bend limit) against the solver
+// alone, on the 100-tree forest with leaves riding at simulate's default dt of 1/30 s.
+void bench_simulate_cli(const BenchOptions& o) {
+  std::printf("\nThe simulate command's loop against the solver alone (100 trees, leaves riding, dt 1/30 s)\n");
+  SceneDesc forest = forest_of_100(o);
+  forest.sim.leaf_dynamics = false;
+  Scene solver_only(forest), command(forest);
+  const double dir = radians(forest.wind.direction_deg);
+  SwayRecord rec(command, o.threads, radians(forest.sim.max_bend_deg), -1,
+                 Vec3(float(std::cos(dir)), float(std::sin(dir)), 0.0f));
+  double segs = 0.0;
+  for (size_t i = 0; i < solver_only.tree_count(); ++i) segs += static_cast<double>(solver_only.tree(i).skeleton.size());
+  const double dt = 1.0 / 30.0;
+  solver_only.step(dt, o.threads);
+  command.step(dt, o.threads);
+  rec.sample();
+  // Wall time (what a user waits) and process CPU time (all threads; robust when the machine
+  // is shared, as the pool's workers sleep rather than spin while they wait), best of the reps.
+  auto cpu_now = [] {
+    timespec ts{};
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+    return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+  };
+  auto measure = [&](const std::function<void()>& fn, double& wall, double& cpu) {
+    cpu = 1e300;
+    wall = best_time(o.seconds, [&] {
+      const double c0 = cpu_now();
+      for (int k = 0; k < 6; ++k) fn();
+      cpu = std::min(cpu, cpu_now() - c0);
+    }) / 6.0;
+    cpu /= 6.0;
+  };
+  double w_solver = 0, c_solver = 0, w_command = 0, c_command = 0, w_stats = 0, c_stats = 0;
+  measure([&] { solver_only.step(dt, o.threads); }, w_solver, c_solver);
+  measure([&] { command.step(dt, o.threads), rec.sample(); }, w_command, c_command);
+  measure([&] { rec.sample(); }, w_stats, c_stats);
+  char note[160];
+  std::snprintf(note, sizeof note, "%.0f segments, %.2f ms/step wall, %.2f ms CPU", segs, w_solver * 1e3, c_solver * 1e3);
+  row("solver alone, " + std::to_string(o.threads) + " thread(s)", si(segs / w_solver) + "segment-steps/s", note);
+  std::snprintf(note, sizeof note, "%.2f ms/step wall, %.2f ms CPU: %.0f %% of the solver's speed (CPU: %.0f %%)",
+                w_command * 1e3, c_command * 1e3, 100.0 * w_solver / w_command, 100.0 * c_solver / c_command);
+  row("as treesway simulate (statistics every step)", si(segs / w_command) + "segment-steps/s", note);
+  std::snprintf(note, sizeof note, "%.2f ms/row wall, %.2f ms CPU (%.0f %% of a solver step's CPU)", w_stats * 1e3,
+                c_stats * 1e3, 100.0 * c_stats / c_solver);
+  row("the statistics alone", "", note);
+}
+
 void bench_sim(const BenchOptions& o) {
-  std::printf("\nSway simulation (%s, wind included; kernels: %s)\n", o.preset.c_str(), sway_kernel_isa());
+  std::printf("\nSway simulation (%s, wind included; kernels: %s)\n", o.label.c_str(), sway_kernel_isa());
   for (SolverKind solver : {SolverKind::Beam, SolverKind::Paper}) {
     for (int threads : {1, o.threads}) {
-      SceneDesc desc = scene_from_preset(o.preset, 1);
+      SceneDesc desc = o.one_tree();
       desc.sim.solver = solver;
       Scene scene(desc);
       const double segs = static_cast<double>(scene.tree(0).skeleton.size());
@@ -135,16 +213,7 @@ void bench_sim(const BenchOptions& o) {
   }
   // A forest of 100 trees, parallel over trees: the sway solver alone (leaves riding on their
   // segments), then with the leaves' flutter, whose count is about three times the segments'.
-  SceneDesc forest;
-  const SceneDesc one = scene_from_preset(o.preset, 1);
-  forest.wind = one.wind;
-  forest.sim = one.sim;
-  for (int i = 0; i < 100; ++i) {
-    SceneTreeDesc t = one.trees[0];
-    t.seed = static_cast<uint64_t>(i % 5 + 1);
-    t.position = Vec3(static_cast<float>(i % 10) * 8.0f, static_cast<float>(i / 10) * 8.0f, 0.0f);
-    forest.trees.push_back(t);
-  }
+  SceneDesc forest = forest_of_100(o);
   for (bool leaves : {false, true}) {
     forest.sim.leaf_dynamics = leaves;
     Scene scene(forest);
@@ -174,7 +243,7 @@ void bench_sim(const BenchOptions& o) {
 
 void bench_export(const BenchOptions& o) {
   std::printf("\nAnimated glTF export\n");
-  const SceneDesc desc = scene_from_preset(o.preset, 1);
+  const SceneDesc desc = o.one_tree();
   GltfExportOptions eo;
   eo.duration_s = 2.0;
   eo.fps = 30.0;
@@ -187,7 +256,7 @@ void bench_export(const BenchOptions& o) {
   std::filesystem::remove(path);
   char note[96];
   std::snprintf(note, sizeof note, "2 s at 30 fps, <= 1000 joints, %.1f MB", static_cast<double>(bytes) / 1e6);
-  row("export " + o.preset, std::to_string(static_cast<int>(t * 1e3)) + " ms", note);
+  row("export " + o.label, std::to_string(static_cast<int>(t * 1e3)) + " ms", note);
 }
 
 #ifdef TREESWAY_HAVE_RENDER
@@ -197,7 +266,7 @@ void bench_render(const BenchOptions& o) {
     render::EglContext context;
     std::printf("  (%s)\n", context.description().c_str());
     for (int trees : {1, 25}) {
-      SceneDesc desc = scene_from_preset(o.preset, 1);
+      SceneDesc desc = o.one_tree();
       const SceneTreeDesc first = desc.trees[0];
       desc.trees.clear();
       for (int i = 0; i < trees; ++i) {
@@ -234,17 +303,19 @@ const RegisterCommand reg(90, [](CLI::App& root) {
       ->check(CLI::Range(0.01, 60.0))->capture_default_str();
   cmd->add_option("--threads", opts->threads, "Threads for the multithreaded rows")
       ->check(CLI::Range(1, 256))->capture_default_str();
-  cmd->add_option("--preset", opts->preset, "Species used for simulation, export and rendering")->capture_default_str();
+  add_tree_options(cmd, opts->src);  // the species used for simulation, export and rendering
   cmd->add_flag("!--no-render", opts->render, "Skip the rendering rows");
   cmd->add_option("--only", opts->only, "Run only these parts (comma-separated)")
       ->delimiter(',')
-      ->check(CLI::IsMember({"generation", "wind", "sim", "export", "render"}));
+      ->check(CLI::IsMember({"generation", "wind", "sim", "simulate-cli", "export", "render"}));
   cmd->callback([opts] {
-    (void)load_preset(opts->preset);  // unknown preset -> InputError before any timing
+    opts->params = opts->src.load();  // a bad preset or tree file -> InputError before any timing
+    opts->label = opts->src.tree_file.empty() ? (opts->src.preset.empty() ? std::string(kDefaultPreset) : opts->src.preset) : opts->src.tree_file;
     std::printf("treesway bench on %s, %ld hardware threads\n", cpu_model().c_str(), sysconf(_SC_NPROCESSORS_ONLN));
     if (opts->wants("generation")) bench_generation(*opts);
     if (opts->wants("wind")) bench_wind(*opts);
     if (opts->wants("sim")) bench_sim(*opts);
+    if (opts->wants("simulate-cli")) bench_simulate_cli(*opts);
     if (opts->wants("export")) bench_export(*opts);
 #ifdef TREESWAY_HAVE_RENDER
     if (opts->render && opts->wants("render")) bench_render(*opts);

@@ -69,3 +69,14 @@ add_test(NAME install_and_consume
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install_consumer.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 set_tests_properties(install_and_consume PROPERTIES LABELS cli TIMEOUT 600)
 endif()
+
+# The module graph is a DAG (docs/architecture.md): no #include against the order, and the
+# check itself rejects a planted violation (so it cannot pass by finding nothing).
+add_test(NAME module_order COMMAND ${CMAKE_COMMAND} -DROOT=${PROJECT_SOURCE_DIR}
+         -P ${PROJECT_SOURCE_DIR}/cmake/check_module_order.cmake)
+add_test(NAME module_order_rejects_violation COMMAND ${CMAKE_COMMAND}
+         -DROOT=${CMAKE_CURRENT_SOURCE_DIR}/data/module_order_violation
+         -P ${PROJECT_SOURCE_DIR}/cmake/check_module_order.cmake)
+set_tests_properties(module_order module_order_rejects_violation PROPERTIES LABELS cpu)
+set_tests_properties(module_order_rejects_violation PROPERTIES
+                     PASS_REGULAR_EXPRESSION "src/core/bad.h: #include .treesway/sim/scene.h.: module core may not")

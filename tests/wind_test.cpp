@@ -8,7 +8,7 @@
 #include <cstdio>
 #include <vector>
 
-#include "io/config.h"
+#include "core/config.h"
 #include "treesway/core/error.h"
 #include "treesway/wind/wind_field.h"
 #include "treesway/wind/wind_params.h"

@@ -1,4 +1,4 @@
-#include "treesway/io/atomic_file.h"
+#include "treesway/core/atomic_file.h"
 
 #include <unistd.h>
 

@@ -1,15 +1,15 @@
-#include "treesway/render/image.h"
+#include "treesway/core/image.h"
 
-// stb is compiled once in the library (src/io/stb_impl.cpp); only its declarations here.
+// stb is compiled once in the library (src/core/stb_impl.cpp); only its declarations here.
 #include <stb_image.h>
 #include <stb_image_write.h>
 
 #include <system_error>
 
+#include "treesway/core/atomic_file.h"
 #include "treesway/core/error.h"
-#include "treesway/io/atomic_file.h"
 
-namespace treesway::render {
+namespace treesway {
 
 Image load_image_rgba(const std::filesystem::path& path, const std::string& what) {
   std::error_code ec;
@@ -47,4 +47,4 @@ std::string encode_png(const Image& image) {
 
 void write_png(const std::filesystem::path& path, const Image& image) { write_file_atomic(path, encode_png(image)); }
 
-}  // namespace treesway::render
+}  // namespace treesway

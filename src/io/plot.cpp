@@ -6,8 +6,8 @@
 #include <limits>
 #include <sstream>
 
+#include "treesway/core/atomic_file.h"
 #include "treesway/core/error.h"
-#include "treesway/io/atomic_file.h"
 
 namespace treesway {
 namespace {

@@ -16,8 +16,8 @@
 #include <sstream>
 #include <vector>
 
+#include "treesway/core/atomic_file.h"
 #include "treesway/core/error.h"
-#include "treesway/io/atomic_file.h"
 
 extern char** environ;
 

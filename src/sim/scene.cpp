@@ -12,7 +12,7 @@
 #include <filesystem>
 #include <map>
 
-#include "io/config.h"
+#include "core/config.h"
 #include "sim/beam_solver.h"
 #include "sim/kernel_data.h"
 #include "sim/leaves.h"

@@ -6,7 +6,7 @@
 #include <fstream>
 #include <iterator>
 
-#include "io/config.h"
+#include "core/config.h"
 #include "tree/embedded_presets.h"
 
 namespace treesway {

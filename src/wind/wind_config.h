@@ -2,7 +2,7 @@
 // is validated (type, unit, range) and unknown keys are rejected with file:line.
 #pragma once
 
-#include "io/config.h"
+#include "core/config.h"
 #include "treesway/wind/wind_params.h"
 
 namespace treesway {

@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-namespace treesway::render {
+namespace treesway {
 
 struct Image {
   int width = 0, height = 0;
@@ -28,4 +28,4 @@ void write_png(const std::filesystem::path& path, const Image& image);
 /// PNG bytes in memory.
 std::string encode_png(const Image& image);
 
-}  // namespace treesway::render
+}  // namespace treesway

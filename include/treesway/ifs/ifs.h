@@ -35,10 +35,6 @@
 #include "treesway/core/math.h"
 #include "treesway/core/rng.h"
 
-namespace treesway {
-struct Skeleton;
-}
-
 namespace treesway::ifs {
 
 /// w(x) = linear * x + translation.
@@ -182,9 +178,8 @@ void sample_children(const IfsParams& p, int level, Pcg32& rng, std::vector<MapI
 /// drawn with its random variation; used by the chaos game. `azimuth0` is the spiral's start.
 MapInstance sample_map(const IfsParams& p, int level, int index, float azimuth0, Pcg32& rng);
 
-/// Deterministic iteration into a skeleton: T_depth, breadth first. Throws InputError when
-/// segment_count(p) > limits.max_segments (checked before allocating).
-void grow_skeleton(const IfsParams& p, uint64_t seed, const Limits& limits, Skeleton& out);
+// grow_skeleton (the iteration into a tree's skeleton) is declared in treesway/tree/skeleton.h:
+// the tree module is built on this one, not the other way round.
 
 /// Chaos-game point cloud of the attractor (Barnsley 1988, ch. III.8, with condensation):
 /// each point is w_{i1} o ... o w_{ik}(c), c a random point of C (on its axis, or on its

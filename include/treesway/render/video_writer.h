@@ -8,7 +8,7 @@
 #include <memory>
 #include <string>
 
-#include "treesway/render/image.h"
+#include "treesway/core/image.h"
 
 namespace treesway::render {
 

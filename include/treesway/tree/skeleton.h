@@ -12,6 +12,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "treesway/core/limits.h"
 #include "treesway/core/math.h"
 
 namespace treesway {
@@ -69,5 +70,12 @@ struct Tree {
   Leaves leaves;
   uint64_t seed = 0;
 };
+
+namespace ifs {
+struct IfsParams;
+/// Deterministic iteration of the IFS into a skeleton: T_depth, breadth first (src/tree/grow.cpp).
+/// Throws InputError when segment_count(p) > limits.max_segments (checked before allocating).
+void grow_skeleton(const IfsParams& p, uint64_t seed, const Limits& limits, Skeleton& out);
+}  // namespace ifs
 
 }  // namespace treesway

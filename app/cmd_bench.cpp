@@ -114,11 +114,19 @@ void bench_wind(const BenchOptions& o) {
   row("batched velocity_batch", si(4096.0 / batched) + "samples/s");
 }
 
+// A one-tree preset scene on the kernels TREESWAY_SIMD asks for.
+SceneDesc bench_scene(const std::string& preset) {
+  SceneDesc desc = scene_from_preset(preset, 1);
+  desc.sim.kernels = sway_kernels_from_environment();
+  return desc;
+}
+
 void bench_sim(const BenchOptions& o) {
-  std::printf("\nSway simulation (%s, wind included; kernels: %s)\n", o.preset.c_str(), sway_kernel_isa());
+  std::printf("\nSway simulation (%s, wind included; kernels: %s)\n", o.preset.c_str(),
+              sway_kernel_isa(sway_kernels_from_environment()));
   for (SolverKind solver : {SolverKind::Beam, SolverKind::Paper}) {
     for (int threads : {1, o.threads}) {
-      SceneDesc desc = scene_from_preset(o.preset, 1);
+      SceneDesc desc = bench_scene(o.preset);
       desc.sim.solver = solver;
       Scene scene(desc);
       const double segs = static_cast<double>(scene.tree(0).skeleton.size());
@@ -136,7 +144,7 @@ void bench_sim(const BenchOptions& o) {
   // A forest of 100 trees, parallel over trees: the sway solver alone (leaves riding on their
   // segments), then with the leaves' flutter, whose count is about three times the segments'.
   SceneDesc forest;
-  const SceneDesc one = scene_from_preset(o.preset, 1);
+  const SceneDesc one = bench_scene(o.preset);
   forest.wind = one.wind;
   forest.sim = one.sim;
   for (int i = 0; i < 100; ++i) {
@@ -174,7 +182,7 @@ void bench_sim(const BenchOptions& o) {
 
 void bench_export(const BenchOptions& o) {
   std::printf("\nAnimated glTF export\n");
-  const SceneDesc desc = scene_from_preset(o.preset, 1);
+  const SceneDesc desc = bench_scene(o.preset);
   GltfExportOptions eo;
   eo.duration_s = 2.0;
   eo.fps = 30.0;
@@ -197,7 +205,7 @@ void bench_render(const BenchOptions& o) {
     render::EglContext context;
     std::printf("  (%s)\n", context.description().c_str());
     for (int trees : {1, 25}) {
-      SceneDesc desc = scene_from_preset(o.preset, 1);
+      SceneDesc desc = bench_scene(o.preset);
       const SceneTreeDesc first = desc.trees[0];
       desc.trees.clear();
       for (int i = 0; i < trees; ++i) {

@@ -231,7 +231,7 @@ void run(SimulateArgs& a) {
     std::printf("note: samples every %.3g s resolve frequencies below %.3g Hz only; use a smaller --sample-dt\n", sdt,
                 0.5 / sdt);
   std::printf("speed: %.3g segment-steps/s (%zu segments x %zu steps in %.2f s wall, %s kernels)\n",
-              double(segments) * double(steps) / std::max(1e-9, wall), segments, steps, wall, sway_kernel_isa());
+              double(segments) * double(steps) / std::max(1e-9, wall), segments, steps, wall, sway_kernel_isa(desc.sim.kernels));
   if (!a.csv.empty()) std::printf("wrote %s\n", a.csv.c_str());
   if (!a.plot.empty()) std::printf("wrote %s\n", a.plot.c_str());
 }

@@ -1,5 +1,7 @@
 #include "common.h"
 
+#include <cstdlib>
+
 #include "treesway/core/error.h"
 
 namespace treesway::app {
@@ -29,8 +31,15 @@ void add_scene_options(CLI::App* cmd, SceneSource& src) {
 }
 
 SceneDesc SceneSource::load(const Limits& limits) const {
-  if (!scene_file.empty()) return load_scene_file(scene_file, limits);
-  return scene_from_preset(preset.empty() ? kDefaultPreset : preset, seed);
+  SceneDesc desc = !scene_file.empty() ? load_scene_file(scene_file, limits)
+                                       : scene_from_preset(preset.empty() ? kDefaultPreset : preset, seed);
+  desc.sim.kernels = sway_kernels_from_environment();
+  return desc;
+}
+
+SwayIsa sway_kernels_from_environment() {
+  const char* env = std::getenv("TREESWAY_SIMD");
+  return parse_sway_isa(env ? env : "", "TREESWAY_SIMD");
 }
 
 void add_limit_options(CLI::App* cmd, Limits& limits) {

@@ -33,6 +33,11 @@ struct SceneSource {
 };
 void add_scene_options(CLI::App* cmd, SceneSource& src);
 
+/// The sway kernels TREESWAY_SIMD asks for (portable, avx2, avx512; unset or empty: the best
+/// this machine has). All give the same motion; it is for speed comparisons and debugging.
+/// Another value is an InputError (exit 2). SceneSource::load puts it into SceneDesc::sim.
+SwayIsa sway_kernels_from_environment();
+
 /// --max-segments, --max-leaves, --max-trees, --max-frames, --max-image-side, --max-points.
 void add_limit_options(CLI::App* cmd, Limits& limits);
 

@@ -327,7 +327,7 @@ bool Viewer::solver_panel() {
   }
   changed |= ImGui::Checkbox("leaf flutter", &a_.desc.sim.leaf_dynamics);
   ImGui::SameLine();
-  ImGui::TextDisabled("(kernels: %s)", sway_kernel_isa());
+  ImGui::TextDisabled("(kernels: %s)", sway_kernel_isa(a_.desc.sim.kernels));
   return changed;
 }
 

@@ -70,7 +70,7 @@ void scene_bench(benchmark::State& state, SolverKind solver) {
   state.counters["segment_steps_per_s"] = benchmark::Counter(double(segs), benchmark::Counter::kIsIterationInvariantRate);
   if (desc.sim.leaf_dynamics)
     state.counters["leaf_steps_per_s"] = benchmark::Counter(double(leaves), benchmark::Counter::kIsIterationInvariantRate);
-  state.SetLabel(std::string(sim::simd_level_name(sim::simd_level())) + (desc.sim.leaf_dynamics ? " +leaves" : " no leaves"));
+  state.SetLabel(std::string(sway_kernel_isa(desc.sim.kernels)) + (desc.sim.leaf_dynamics ? " +leaves" : " no leaves"));
   static const double beam_bytes = beam_bytes_per_segment_step();
   state.counters["bytes_per_segment_step"] = solver == SolverKind::Paper ? kPaperBytesPerSegmentStep : beam_bytes;
   state.counters["memory_bytes_per_segment"] = double(s.memory_bytes()) / double(segs);
@@ -140,9 +140,8 @@ void BM_BeamSolver50k(benchmark::State& state) {
     state.SkipWithError("this CPU has no such SIMD level");
     return;
   }
-  const sim::SimdLevel was = sim::set_simd_level(level);
   const auto model = std::make_shared<sim::BeamModel>(big.tree, WoodParams{}, big.sim);
-  sim::BeamSolver solver(model, big.tree);
+  sim::BeamSolver solver(model, big.tree, sim::sway_kernels(level));
   solver.set_threads(threads);
   const sim::WindSampler w = [&](double t, sim::WindLattice& l) {
     big.wind.velocity_batch(l.points.data(), l.points.size(), t, l.v.data());
@@ -152,7 +151,6 @@ void BM_BeamSolver50k(benchmark::State& state) {
     solver.step(t, 1.0 / 30.0, w);
     t += 1.0 / 30.0;
   }
-  sim::set_simd_level(was);
   const double segs = double(big.tree.skeleton.size());
   state.counters["segment_steps_per_s"] = benchmark::Counter(segs, benchmark::Counter::kIsIterationInvariantRate);
   state.counters["bytes_per_segment_step"] = model->bytes_per_step() / segs;

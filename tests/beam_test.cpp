@@ -290,55 +290,72 @@ TEST(BeamLanes, GroupsCoverEveryBranchAndSegmentOnce) {
 
 // The AVX-512, AVX2 and portable kernels run the same operations in the same order: a real
 // preset tree in gusty 45 m/s wind (bends reach the max_bend limit) with an external load
-// gives the same poses, modal states and loads bit for bit, at 1, 2 and 3 threads; and so
-// does a tree with a level wide enough (44 lane groups) to be split over the threads.
-void expect_kernels_agree(const Tree& tree, int steps) {
-  const SimdLevel had = simd_level();
-  SimParams sim;
-  sim.max_bend_deg = 6.0;  // small, so the limit is hit often
-  auto model = std::make_shared<BeamModel>(tree, WoodParams{}, sim);
-  auto run = [&](SimdLevel level, int threads) {
-    set_simd_level(level);
-    auto solver = std::make_unique<BeamSolver>(model, tree);
-    solver->set_threads(threads);
-    solver->set_external_loads({{int32_t(tree.skeleton.size() / 2), 0.5f, Vec3(40.0f, -20.0f, 5.0f)}});
-    const auto wind = analytic_wind(45.0);
-    for (int k = 0; k < steps; ++k) solver->step(k / 30.0, 1.0 / 30.0, wind);
-    return solver;
-  };
-  const auto a = run(SimdLevel::Portable, 1);
-  const size_t n = tree.skeleton.size();
-  int compared = 0;
-  for (SimdLevel level : {SimdLevel::Portable, SimdLevel::Avx2, SimdLevel::Avx512}) {
-    if (level > simd_level_supported()) continue;
+// gives the same poses, modal states and loads bit for bit at every level, at 1, 2 and 3
+// threads, as the portable kernels at one; and so does a tree with a level wide enough
+// (44 lane groups) to be split over the threads. One test per level; a level this CPU or
+// build lacks is skipped and says so.
+class BeamKernels : public ::testing::TestWithParam<SimdLevel> {
+ protected:
+  void SetUp() override {
+    if (GetParam() > simd_level_supported())
+      GTEST_SKIP() << simd_level_name(GetParam()) << " kernels not available here (best: "
+                   << simd_level_name(simd_level_supported()) << "); not compared";
+  }
+
+  void expect_agree(const Tree& tree, int steps) {
+    SimParams sim;
+    sim.max_bend_deg = 6.0;  // small, so the limit is hit often
+    auto model = std::make_shared<BeamModel>(tree, WoodParams{}, sim);
+    auto run = [&](SimdLevel level, int threads) {
+      const SwayKernels& kernels = sway_kernels(level);
+      EXPECT_EQ(kernels.level, level);
+      auto solver = std::make_unique<BeamSolver>(model, tree, kernels);
+      solver->set_threads(threads);
+      solver->set_external_loads({{int32_t(tree.skeleton.size() / 2), 0.5f, Vec3(40.0f, -20.0f, 5.0f)}});
+      const auto wind = analytic_wind(45.0);
+      for (int k = 0; k < steps; ++k) solver->step(k / 30.0, 1.0 / 30.0, wind);
+      return solver;
+    };
+    const auto a = run(SimdLevel::Portable, 1);
+    const size_t n = tree.skeleton.size();
     for (int threads : {1, 2, 3}) {
-      const auto other = run(level, threads);
-      SCOPED_TRACE(std::string(simd_level_name(level)) + " threads " + std::to_string(threads));
+      const auto other = run(GetParam(), threads);
+      SCOPED_TRACE(std::string(simd_level_name(GetParam())) + " threads " + std::to_string(threads));
       EXPECT_EQ(0, std::memcmp(a->pose().rotation.data(), other->pose().rotation.data(), n * sizeof(Quat)));
       EXPECT_EQ(0, std::memcmp(a->pose().base.data(), other->pose().base.data(), n * sizeof(Vec3)));
       EXPECT_EQ(0, std::memcmp(a->lane_state().data(), other->lane_state().data(),
                                a->lane_state().size() * sizeof(BeamLaneState)));
-      ++compared;
     }
+    // And the wind really moved it, up to the bend limit somewhere.
+    float moved = 0.0f;
+    for (size_t i = 0; i < n; ++i) moved = std::max(moved, glm::length(a->pose().base[i] - tree.skeleton.base[i]));
+    EXPECT_GT(moved, 0.2f);
   }
-  set_simd_level(had);
-  std::printf("[beam] kernels compared bit for bit: %d runs of %zu segments, best level here %s\n", compared, n,
-              simd_level_name(simd_level_supported()));
-  // And the wind really moved it, up to the bend limit somewhere.
-  float moved = 0.0f;
-  for (size_t i = 0; i < n; ++i) moved = std::max(moved, glm::length(a->pose().base[i] - tree.skeleton.base[i]));
-  EXPECT_GT(moved, 0.2f);
-}
+};
 
-TEST(BeamLanes, SimdAndPortableKernelsAgreeBitForBit) { expect_kernels_agree(generate_tree(load_preset("willow"), 2), 150); }
+TEST_P(BeamKernels, AgreeWithPortableBitForBit) { expect_agree(generate_tree(load_preset("willow"), 2), 150); }
 
-TEST(BeamLanes, SimdAndPortableKernelsAgreeWhenALevelIsSplitOverThreads) {
+TEST_P(BeamKernels, AgreeWithPortableWhenALevelIsSplitOverThreads) {
   const Tree tree = simtest::branched_tree(70, 10, 4, 0);
   const BeamModel model(tree, WoodParams{}, SimParams{});
   int32_t widest = 0;
   for (const auto& r : model.level_groups()) widest = std::max(widest, r.second - r.first);
   ASSERT_GE(widest, 32) << "the level must be wide enough for BeamSolver to split it";
-  expect_kernels_agree(tree, 40);
+  expect_agree(tree, 40);
+}
+
+INSTANTIATE_TEST_SUITE_P(Levels, BeamKernels,
+                         ::testing::Values(SimdLevel::Portable, SimdLevel::Avx2, SimdLevel::Avx512),
+                         [](const auto& info) { return std::string(simd_level_name(info.param)); });
+
+// A request above what the machine has is lowered to it, never to a kernel it cannot run.
+TEST(BeamKernels, RequestIsLoweredToWhatTheMachineHas) {
+  EXPECT_EQ(sway_kernels(SimdLevel::Avx512).level, simd_level_supported());
+  EXPECT_EQ(sway_kernels(SwayIsa::best).level, simd_level_supported());
+  EXPECT_EQ(sway_kernels(SwayIsa::portable).level, SimdLevel::Portable);
+  EXPECT_EQ(sway_kernels(SimdLevel::Portable).leaf_step_blocks, nullptr);
+  EXPECT_EQ(parse_sway_isa("scalar", "x"), SwayIsa::portable);
+  EXPECT_THROW(parse_sway_isa("sse9", "TREESWAY_SIMD"), InputError);
 }
 
 }  // namespace

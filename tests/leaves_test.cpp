@@ -30,11 +30,11 @@ struct Rig {
   std::unique_ptr<BeamSolver> solver;
   std::unique_ptr<LeafSolver> leaves;
   double t = 0.0;
-  void make() {
+  void make(const SwayKernels& kernels = sway_kernels(SwayIsa::best)) {
     beam = std::make_shared<BeamModel>(tree, WoodParams{}, sim);
     leaf_model = std::make_shared<LeafModel>(tree, sim);
-    solver = std::make_unique<BeamSolver>(beam, tree);
-    leaves = std::make_unique<LeafSolver>(leaf_model);
+    solver = std::make_unique<BeamSolver>(beam, tree, kernels);
+    leaves = std::make_unique<LeafSolver>(leaf_model, kernels);
   }
   void step(double dt, const WindSampler& w) {
     solver->step(t, dt, w);
@@ -154,12 +154,15 @@ TEST(Leaves, RejectsBadParameters) {
 
 // The AVX-512, AVX2 and portable leaf kernels give the same bits, and so does any split of
 // the leaves into ranges (threads cut them anywhere, not on blocks of kLanes).
-TEST(Leaves, SimdPortableAndAnySplitAgreeBitForBit) {
-  const SimdLevel had = simd_level();
+class LeafKernels : public ::testing::TestWithParam<SimdLevel> {};
+
+TEST_P(LeafKernels, AgreeWithPortableAtAnySplitBitForBit) {
+  if (GetParam() > simd_level_supported())
+    GTEST_SKIP() << simd_level_name(GetParam()) << " kernels not available here (best: "
+                 << simd_level_name(simd_level_supported()) << "); not compared";
   auto run = [](SimdLevel level, std::vector<size_t> cuts) {
-    set_simd_level(level);
     Rig r;
-    r.make();
+    r.make(sway_kernels(level));
     const size_t nl = r.leaves->count();
     cuts.insert(cuts.begin(), 0);
     cuts.push_back(nl);
@@ -185,16 +188,16 @@ TEST(Leaves, SimdPortableAndAnySplitAgreeBitForBit) {
   for (size_t i = 0; i < ref.size(); i += 8) moved = std::max(moved, std::abs(ref[i]));
   EXPECT_GT(moved, 0.05f);
   const std::vector<std::vector<size_t>> splits = {{}, {13}, {3, 16, 29, 30, 64}};
-  for (SimdLevel level : {SimdLevel::Portable, SimdLevel::Avx2, SimdLevel::Avx512}) {
-    if (level > simd_level_supported()) continue;
-    for (const auto& cuts : splits) {
-      const auto got = run(level, cuts);
-      ASSERT_EQ(got.size(), ref.size());
-      EXPECT_EQ(0, std::memcmp(got.data(), ref.data(), ref.size() * sizeof(float)))
-          << simd_level_name(level) << ", " << cuts.size() << " cuts";
-    }
+  for (const auto& cuts : splits) {
+    const auto got = run(GetParam(), cuts);
+    ASSERT_EQ(got.size(), ref.size());
+    EXPECT_EQ(0, std::memcmp(got.data(), ref.data(), ref.size() * sizeof(float)))
+        << simd_level_name(GetParam()) << ", " << cuts.size() << " cuts";
   }
-  set_simd_level(had);
 }
+
+INSTANTIATE_TEST_SUITE_P(Levels, LeafKernels,
+                         ::testing::Values(SimdLevel::Portable, SimdLevel::Avx2, SimdLevel::Avx512),
+                         [](const auto& info) { return std::string(simd_level_name(info.param)); });
 
 }  // namespace

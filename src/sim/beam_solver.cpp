@@ -484,7 +484,8 @@ double BeamModel::bytes_per_step() const {
          double(shapes_.size()) * double(sizeof(Quat) + sizeof(Vec3));
 }
 
-BeamSolver::BeamSolver(std::shared_ptr<const BeamModel> model, const Tree& tree) : model_(std::move(model)) {
+BeamSolver::BeamSolver(std::shared_ptr<const BeamModel> model, const Tree& tree, const SwayKernels& kernels)
+    : model_(std::move(model)), kernels_(&kernels) {
   TREESWAY_CHECK(model_->segment_count() == tree.skeleton.size(), "model and tree differ");
   state_.assign(model_->lane_groups().size(), BeamLaneState{});
   load_.assign(model_->lane_groups().size(), BeamLaneLoads{});
@@ -537,11 +538,7 @@ void BeamSolver::pose_groups(int32_t g0, int32_t g1, double dt) {
   a.rot = &pose_.rotation.data()->x;  // GLM_FORCE_XYZW_ONLY: x, y, z, w
   a.base = &pose_.base.data()->x;
   a.loads = load_.data();
-  switch (simd_level()) {
-    case SimdLevel::Avx512: beam_pose_groups_avx512(a, g0, g1); break;
-    case SimdLevel::Avx2: beam_pose_groups_avx2(a, g0, g1); break;
-    case SimdLevel::Portable: beam_pose_groups_scalar(a, g0, g1); break;
-  }
+  kernels_->beam_pose_groups(a, g0, g1);
 }
 
 namespace {
@@ -609,15 +606,10 @@ void BeamSolver::gather_children() {
   a.rot = &pose_.rotation.data()->x;
   a.loads = load_.data();
   a.base = &pose_.base.data()->x;
-  const SimdLevel simd = simd_level();
   const auto& levels = model_->level_groups();
   for (size_t lv = levels.size(); lv-- > 1;) {
     const int32_t g0 = levels[lv].first, g1 = levels[lv].second;
-    switch (simd) {
-      case SimdLevel::Avx512: beam_gather_groups_avx512(a, g0, g1); break;
-      case SimdLevel::Avx2: beam_gather_groups_avx2(a, g0, g1); break;
-      case SimdLevel::Portable: beam_gather_groups_scalar(a, g0, g1); break;
-    }
+    kernels_->beam_gather_groups(a, g0, g1);
   }
 }
 

@@ -116,7 +116,9 @@ struct BranchState {
 
 class BeamSolver final : public TreeSolver {
  public:
-  BeamSolver(std::shared_ptr<const BeamModel> model, const Tree& tree);
+  /// `kernels`: the SIMD level to run (sway_kernels; all give the same bits).
+  BeamSolver(std::shared_ptr<const BeamModel> model, const Tree& tree,
+             const SwayKernels& kernels = sway_kernels(SimdLevel::Avx512));
 
   void step(double t, double dt, const WindSampler& wind) override;
   const Pose& pose() const override { return pose_; }
@@ -146,6 +148,7 @@ class BeamSolver final : public TreeSolver {
   void gather_children();
 
   std::shared_ptr<const BeamModel> model_;
+  const SwayKernels* kernels_;
   std::vector<BeamLaneState> state_;  ///< per lane group
   std::vector<BeamLaneLoads> load_;   ///< per lane group, scratch
   std::vector<ExternalLoad> external_;

@@ -6,6 +6,10 @@
 
 #include <cstdint>
 
+namespace treesway {
+enum class SwayIsa;  // treesway/sim/sim_params.h (not included: no std code in kernel objects)
+}
+
 namespace treesway::sim {
 
 /// Branches (and leaves) side by side: one per SIMD lane. Sixteen lanes = one AVX-512 register
@@ -160,13 +164,26 @@ void leaf_step_lanes_scalar(const LeafKernelArgs& a, int64_t block, int lane0, i
 
 /// Which kernels run. All give bit-identical results; they differ only in speed.
 enum class SimdLevel { Portable = 0, Avx2 = 1, Avx512 = 2 };
-/// The best level this CPU and build have, lowered by TREESWAY_SIMD=portable|avx2 (read once).
-SimdLevel simd_level();
-/// Sets the level (tests compare them), lowered to what the CPU and build have; returns the
-/// previous one. Not thread-safe against running solvers.
-SimdLevel set_simd_level(SimdLevel level);
-/// The best level this CPU and build support.
+
+/// The kernels of one level, chosen once (per scene) and handed to the solvers, which call
+/// through it: the one place that maps a level to its functions.
+struct SwayKernels {
+  SimdLevel level = SimdLevel::Portable;
+  void (*beam_pose_groups)(const BeamKernelArgs& a, int32_t g0, int32_t g1) = nullptr;
+  void (*beam_gather_groups)(const BeamGatherArgs& a, int32_t g0, int32_t g1) = nullptr;
+  /// Whole blocks of leaves in SIMD lanes; nullptr for the portable level (lane by lane).
+  void (*leaf_step_blocks)(const LeafKernelArgs& a, int64_t k0, int64_t k1) = nullptr;
+  /// Lanes [lane0, lane1) of one block, for the ends of a range; the same bits as the blocks.
+  void (*leaf_step_lanes)(const LeafKernelArgs& a, int64_t block, int lane0, int lane1) = nullptr;
+};
+
+/// The best level this CPU and build support (CPUID, read once).
 SimdLevel simd_level_supported();
+/// The kernel table of `level` lowered to simd_level_supported(). Static storage: solvers
+/// keep a reference.
+const SwayKernels& sway_kernels(SimdLevel level);
+/// The table for a public request (SimParams::kernels; `best` is the widest supported).
+const SwayKernels& sway_kernels(SwayIsa requested);
 const char* simd_level_name(SimdLevel level);
 
 }  // namespace treesway::sim

@@ -1,6 +1,6 @@
 // The AVX2 instantiations of the sway kernels: a 16-lane group or block in two halves of eight.
 // CMakeLists.txt compiles this file alone with -mavx2 (x86-64 only); the rest of the library
-// stays baseline x86-64, and these functions run only after simd_level() has checked the CPU.
+// stays baseline x86-64, and these functions run only through sway_kernels(), which checks the CPU.
 // Nothing here but the kernel templates and intrinsics: no glm and no standard-library inline
 // code that the linker could merge with the baseline build's copies (see sim/lanes_scalar.h).
 #include "sim/kernel_data.h"
@@ -32,7 +32,7 @@ namespace treesway::sim {
 
 extern const bool kAvx2KernelsBuilt = false;
 
-// Not built for AVX2 (another architecture): never called, simd_level() says so.
+// Not built for AVX2 (another architecture): never called, sway_kernels() lowers the level.
 void beam_pose_groups_avx2(const BeamKernelArgs&, int32_t, int32_t) { std::abort(); }
 void leaf_step_blocks_avx2(const LeafKernelArgs&, int64_t, int64_t) { std::abort(); }
 void beam_gather_groups_avx2(const BeamGatherArgs&, int32_t, int32_t) { std::abort(); }

@@ -1,15 +1,13 @@
-// The portable instantiations of the sway kernels (one lane at a time) and the choice
-// between them and the AVX2 / AVX-512 ones (sim/kernels_avx2.cpp, sim/kernels_avx512.cpp).
+// The portable instantiations of the sway kernels (one lane at a time) and the table of
+// each level (SwayKernels) with the AVX2 / AVX-512 ones (sim/kernels_avx2.cpp, sim/kernels_avx512.cpp).
 // All give bit-identical results; the SIMD ones are 5-8x faster (bench/results/sim.md).
 #include <algorithm>
-#include <atomic>
-#include <cstdlib>
-#include <cstring>
 
 #include "sim/beam_kernel.h"
 #include "sim/kernel_data.h"
 #include "sim/lanes_scalar.h"
 #include "sim/leaf_kernel.h"
+#include "treesway/sim/sim_params.h"
 
 namespace treesway::sim {
 
@@ -37,10 +35,13 @@ SimdLevel detect() {
   return SimdLevel::Portable;
 }
 
-std::atomic<int>& setting() {
-  static std::atomic<int> s{-1};  // -1: not decided yet, else a SimdLevel
-  return s;
-}
+// The one mapping from a level to its functions.
+const SwayKernels kTables[3] = {
+    {SimdLevel::Portable, beam_pose_groups_scalar, beam_gather_groups_scalar, nullptr, leaf_step_lanes_scalar},
+    {SimdLevel::Avx2, beam_pose_groups_avx2, beam_gather_groups_avx2, leaf_step_blocks_avx2, leaf_step_lanes_scalar},
+    {SimdLevel::Avx512, beam_pose_groups_avx512, beam_gather_groups_avx512, leaf_step_blocks_avx512,
+     leaf_step_lanes_scalar},
+};
 
 }  // namespace
 
@@ -49,24 +50,18 @@ SimdLevel simd_level_supported() {
   return best;
 }
 
-SimdLevel simd_level() {
-  int s = setting().load(std::memory_order_relaxed);
-  if (s < 0) {
-    SimdLevel level = simd_level_supported();
-    if (const char* env = std::getenv("TREESWAY_SIMD")) {
-      if (std::strcmp(env, "portable") == 0 || std::strcmp(env, "scalar") == 0) level = SimdLevel::Portable;
-      if (std::strcmp(env, "avx2") == 0 && level > SimdLevel::Avx2) level = SimdLevel::Avx2;
-    }
-    s = static_cast<int>(level);
-    setting().store(s, std::memory_order_relaxed);
-  }
-  return static_cast<SimdLevel>(s);
+const SwayKernels& sway_kernels(SimdLevel level) {
+  return kTables[static_cast<int>(std::min(level, simd_level_supported()))];
 }
 
-SimdLevel set_simd_level(SimdLevel level) {
-  const SimdLevel was = simd_level();
-  setting().store(static_cast<int>(std::min(level, simd_level_supported())), std::memory_order_relaxed);
-  return was;
+const SwayKernels& sway_kernels(SwayIsa requested) {
+  switch (requested) {
+    case SwayIsa::portable: return sway_kernels(SimdLevel::Portable);
+    case SwayIsa::avx2: return sway_kernels(SimdLevel::Avx2);
+    case SwayIsa::avx512:
+    case SwayIsa::best: break;
+  }
+  return sway_kernels(SimdLevel::Avx512);
 }
 
 const char* simd_level_name(SimdLevel level) {

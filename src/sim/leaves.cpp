@@ -72,7 +72,8 @@ LeafModel::LeafModel(const Tree& tree, const SimParams& sim) {
   }
 }
 
-LeafSolver::LeafSolver(std::shared_ptr<const LeafModel> model) : model_(std::move(model)) {
+LeafSolver::LeafSolver(std::shared_ptr<const LeafModel> model, const SwayKernels& kernels)
+    : model_(std::move(model)), kernels_(&kernels) {
   state_.assign(model_->blocks().size(), LeafStateBlock{});
 }
 
@@ -112,23 +113,19 @@ void LeafSolver::step(double t_end, double dt, const WindLattice& lattice, Pose&
   a.flutter = model_->flutter();
   // Whole blocks in SIMD lanes; the ends of a range that do not fall on a block boundary
   // (and the padded last block) lane by lane, with the same bits.
-  const SimdLevel level = simd_level();
-  const bool simd = level != SimdLevel::Portable;
+  const auto blocks = kernels_->leaf_step_blocks;  // nullptr: portable, lane by lane
   const auto L = static_cast<int64_t>(kLanes);
   const auto b0 = static_cast<int64_t>(begin), b1 = static_cast<int64_t>(end);
   int64_t k = b0 / L;
   while (k * L < b1) {
     const int lo = int(std::max(b0 - k * L, int64_t{0})), hi = int(std::min(b1 - k * L, L));
-    if (simd && lo == 0 && hi == kLanes) {
+    if (blocks && lo == 0 && hi == kLanes) {
       const int64_t k_end = b1 / L;  // every whole block from k on
-      if (level == SimdLevel::Avx512)
-        leaf_step_blocks_avx512(a, k, k_end);
-      else
-        leaf_step_blocks_avx2(a, k, k_end);
+      blocks(a, k, k_end);
       k = k_end;
       continue;
     }
-    leaf_step_lanes_scalar(a, k, lo, hi);
+    kernels_->leaf_step_lanes(a, k, lo, hi);
     ++k;
   }
 }

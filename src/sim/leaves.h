@@ -43,7 +43,9 @@ struct LeafState {
 
 class LeafSolver {
  public:
-  explicit LeafSolver(std::shared_ptr<const LeafModel> model);
+  /// `kernels`: the SIMD level to run (sway_kernels; all give the same bits).
+  explicit LeafSolver(std::shared_ptr<const LeafModel> model,
+                      const SwayKernels& kernels = sway_kernels(SimdLevel::Avx512));
   /// Advances leaves [begin, end) over dt ending at time t_end, on the segment frames of
   /// `pose` and the wind in `lattice`; writes pose.leaf_rotation. Thread-safe for disjoint ranges.
   void step(double t_end, double dt, const WindLattice& lattice, Pose& pose, size_t begin, size_t end);
@@ -61,6 +63,7 @@ class LeafSolver {
 
  private:
   std::shared_ptr<const LeafModel> model_;
+  const SwayKernels* kernels_;
   std::vector<LeafStateBlock> state_;
 };
 

@@ -170,7 +170,7 @@ SceneDesc scene_from_preset(const std::string& preset, uint64_t seed) {
   return d;
 }
 
-const char* sway_kernel_isa() { return sim::simd_level_name(sim::simd_level()); }
+const char* sway_kernel_isa(SwayIsa requested) { return sim::simd_level_name(sim::sway_kernels(requested).level); }
 
 // ---------------------------------------------------------------------------------------
 
@@ -200,6 +200,7 @@ struct Scene::Impl {
 
   Impl(const SceneDesc& d, const Limits& limits) : desc(d), wind(d.wind, d.wind_seed) {
     validate_sim_params(desc.sim);
+    const sim::SwayKernels& kernels = sim::sway_kernels(desc.sim.kernels);  // once, for every solver
     if (desc.trees.empty()) throw InputError("a scene needs at least one tree");
     if (desc.trees.size() > limits.max_trees)
       throw InputError("the scene has " + std::to_string(desc.trees.size()) + " trees; at most " +
@@ -237,10 +238,10 @@ struct Scene::Impl {
       in.yaw = glm::angleAxis(static_cast<float>(radians(td.yaw_deg)), kUp);
       const Template& tp = templates[ti];
       if (tp.beam)
-        in.solver = std::make_unique<sim::BeamSolver>(tp.beam, *tp.tree);
+        in.solver = std::make_unique<sim::BeamSolver>(tp.beam, *tp.tree, kernels);
       else
         in.solver = std::make_unique<sim::PaperSolver>(tp.paper, *tp.tree);
-      in.leaves = std::make_unique<sim::LeafSolver>(tp.leaves);
+      in.leaves = std::make_unique<sim::LeafSolver>(tp.leaves, kernels);
       instances.push_back(std::move(in));
     }
   }

@@ -41,6 +41,24 @@ SolverKind parse_solver_name(const std::string& name) {
   throw InputError("unknown solver '" + name + "': allowed are beam, paper");
 }
 
+const char* sway_isa_name(SwayIsa isa) {
+  switch (isa) {
+    case SwayIsa::portable: return "portable";
+    case SwayIsa::avx2: return "avx2";
+    case SwayIsa::avx512: return "avx512";
+    case SwayIsa::best: break;
+  }
+  return "best";
+}
+
+SwayIsa parse_sway_isa(const std::string& name, const std::string& where) {
+  if (name == "portable" || name == "scalar") return SwayIsa::portable;
+  if (name == "avx2") return SwayIsa::avx2;
+  if (name == "avx512") return SwayIsa::avx512;
+  if (name == "best" || name.empty()) return SwayIsa::best;
+  throw InputError(where + ": unknown sway kernels '" + name + "': allowed are portable, avx2, avx512, best");
+}
+
 double max_dt(const SimParams& p) { return p.solver == SolverKind::Paper ? p.paper_max_dt : p.beam_max_dt; }
 
 void validate_dt(const SimParams& p, double dt, const std::string& where) {

@@ -41,10 +41,10 @@ SceneDesc load_scene_file(const std::string& path, const Limits& limits = {});
 /// A one-tree scene of a preset species in default wind.
 SceneDesc scene_from_preset(const std::string& preset, uint64_t seed = 1);
 
-/// The instruction set the sway kernels use on this machine: "avx512", "avx2" or "portable"
-/// (chosen by CPUID; TREESWAY_SIMD=portable or avx2 in the environment lowers it). All three
-/// give bit-identical motion; they differ only in speed.
-const char* sway_kernel_isa();
+/// The instruction set the sway kernels of a scene with `sim.kernels = requested` use on this
+/// machine: "avx512", "avx2" or "portable" (the request lowered to what CPUID and the build
+/// have). All three give bit-identical motion; they differ only in speed.
+const char* sway_kernel_isa(SwayIsa requested = SwayIsa::best);
 
 class Scene {
  public:

@@ -9,6 +9,11 @@ namespace treesway {
 
 enum class SolverKind { Beam, Paper };
 
+/// Which sway kernels the solvers run. All give bit-identical motion; they differ only in
+/// speed. `best` is the widest this CPU and build support (chosen by CPUID); a narrower
+/// request is honoured, a wider one than the machine has is lowered to what it has.
+enum class SwayIsa { portable, avx2, avx512, best };
+
 struct SimParams {
   SolverKind solver = SolverKind::Beam;
 
@@ -74,6 +79,9 @@ struct SimParams {
   double beam_max_dt = 0.1;
   /// Largest dt accepted by the paper solver, s (its dynamics are per step, see physics.md).
   double paper_max_dt = 0.05;
+
+  // --- how, not what: set from code (the command line reads TREESWAY_SIMD), not a file key ---
+  SwayIsa kernels = SwayIsa::best;
 };
 
 /// Throws InputError naming the field and the allowed range for any bad field.
@@ -81,6 +89,10 @@ void validate_sim_params(const SimParams& p);
 /// "beam" / "paper"; parse throws InputError for anything else.
 const char* solver_name(SolverKind kind);
 SolverKind parse_solver_name(const std::string& name);
+/// "portable" / "avx2" / "avx512" / "best"; parse also takes "scalar" for portable and throws
+/// InputError naming `where` for anything else.
+const char* sway_isa_name(SwayIsa isa);
+SwayIsa parse_sway_isa(const std::string& name, const std::string& where);
 /// The largest dt the chosen solver accepts (s).
 double max_dt(const SimParams& p);
 /// Throws InputError unless 0 < dt <= max_dt(p) and finite. `where` names the flag or key.

@@ -24,6 +24,11 @@ find_package(PkgConfig REQUIRED)
 find_package(tomlplusplus REQUIRED)
 find_package(Threads REQUIRED)
 
+# glm's configuration for the code built here (the library, its tests and the program), not
+# for users of the installed package: the public headers need no glm macros (the layout of
+# glm's vectors and quaternions, x y z w, is the same with or without them).
+add_compile_definitions(GLM_FORCE_XYZW_ONLY GLM_ENABLE_EXPERIMENTAL)
+
 add_library(treesway_warnings INTERFACE)
 target_compile_options(treesway_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wconversion
                        -Wno-sign-conversion -Wnon-virtual-dtor)
@@ -48,7 +53,6 @@ target_include_directories(treesway PUBLIC
 target_include_directories(treesway PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src /usr/include/stb)
 target_link_libraries(treesway PUBLIC glm::glm Threads::Threads PRIVATE tomlplusplus::tomlplusplus
                       $<BUILD_INTERFACE:treesway_warnings>)
-target_compile_definitions(treesway PUBLIC GLM_FORCE_XYZW_ONLY GLM_ENABLE_EXPERIMENTAL)
 target_compile_definitions(treesway PRIVATE
   TREESWAY_PRESET_DIR="${CMAKE_CURRENT_SOURCE_DIR}/presets"
   TREESWAY_INSTALLED_PRESET_DIR="${CMAKE_INSTALL_FULL_DATADIR}/treesway/presets")
@@ -116,6 +120,13 @@ endif()
 # ---- install as a CMake package: find_package(treesway) -> treesway::treesway ----
 install(TARGETS treesway EXPORT treeswayTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+if(TREESWAY_BUILD_RENDER)
+  # treesway::render, a component of the package: find_package(treesway COMPONENTS render).
+  set_target_properties(treesway_render PROPERTIES EXPORT_NAME render)
+  install(TARGETS treesway_render EXPORT treeswayRenderTargets
+          ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+  install(EXPORT treeswayRenderTargets NAMESPACE treesway:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/treesway)
+endif()
 install(DIRECTORY include/treesway DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(DIRECTORY presets/ DESTINATION ${CMAKE_INSTALL_DATADIR}/treesway/presets FILES_MATCHING PATTERN "*.toml")
 install(TARGETS treesway_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -7,6 +7,7 @@
 #include "treesway/core/parallel.h"
 #include "treesway/wind/perlin.h"
 #include "treesway/wind/wind_field.h"
+#include "wind/perlin_float.h"
 
 using namespace treesway;
 

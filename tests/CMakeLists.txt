@@ -66,7 +66,8 @@ endforeach()
 # run examples/consumer against it with find_package(treesway).
 if(NOT TREESWAY_SANITIZE)  # the consumer links the installed library without the sanitizer runtime
 add_test(NAME install_and_consume
-         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install_consumer.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install_consumer.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR}
+                 $<IF:$<BOOL:${TREESWAY_BUILD_RENDER}>,1,0>)
 set_tests_properties(install_and_consume PROPERTIES LABELS cli TIMEOUT 600)
 endif()
 

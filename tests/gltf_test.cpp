@@ -20,6 +20,7 @@
 #include <filesystem>
 #include <fstream>
 
+#include "io/gltf_joints.h"
 #include "treesway/core/error.h"
 #include "treesway/io/gltf_export.h"
 #include "treesway/sim/pose.h"

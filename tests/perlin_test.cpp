@@ -13,6 +13,7 @@
 
 #include "treesway/core/rng.h"
 #include "treesway/wind/perlin.h"
+#include "wind/perlin_float.h"
 
 namespace {
 

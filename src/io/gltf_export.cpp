@@ -34,6 +34,7 @@
 #include <sstream>
 #include <tuple>
 
+#include "io/gltf_joints.h"
 #include "treesway/core/error.h"
 #include "treesway/io/atomic_file.h"
 #include "treesway/io/gltf_export.h"

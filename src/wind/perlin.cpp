@@ -6,6 +6,7 @@
 
 #include "treesway/core/rng.h"
 #include "wind/noise_kernel.h"
+#include "wind/perlin_float.h"
 
 namespace treesway::perlin {
 

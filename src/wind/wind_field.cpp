@@ -61,6 +61,7 @@
 #include "treesway/core/rng.h"
 #include "treesway/wind/perlin.h"
 #include "wind/noise_kernel.h"
+#include "wind/perlin_float.h"
 
 namespace treesway {
 namespace {

@@ -3,10 +3,11 @@
 // (Perlin's reference noise, beam theory checks) use double where they say so.
 #pragma once
 
+#include <cmath>
+
 #include <glm/glm.hpp>
 #include <glm/gtc/matrix_transform.hpp>
 #include <glm/gtc/quaternion.hpp>
-#include <glm/gtx/quaternion.hpp>
 
 namespace treesway {
 

@@ -2,7 +2,7 @@
 // poses, into its own multisampled framebuffer. No window code: a headless EglContext or a
 // window's context must be current when it is made and used.
 //
-// Data flow per frame (DESIGN.md "Rendering"): the CPU turns each tree's Pose into one 3x4
+// Data flow per frame (docs/rendering.md, docs/architecture.md): the CPU turns each tree's Pose into one 3x4
 // skinning matrix per segment (segment_skin_matrix of sim/pose.h, times the tree's instance
 // matrix) and uploads all trees' matrices as one texture buffer. Bark vertices blend two of
 // them (their segment with `weight`, its parent with 1 - weight) in the vertex shader; leaves

@@ -1,5 +1,9 @@
 // The animated state a solver produces each step and renderers / exporters consume.
-// Only frames change over time; meshes are built once in the rest pose (DESIGN.md).
+// Only frames change over time; meshes are built once in the rest pose.
+//
+// Frame: everything here is in the tree's own frame, the frame of its Skeleton (metres, +z
+// up, the trunk's base at the origin); Scene::instance_matrix maps it to the world
+// (docs/architecture.md, "Frames").
 #pragma once
 
 #include <vector>
@@ -10,22 +14,23 @@
 namespace treesway {
 
 struct Pose {
-  std::vector<Quat> rotation;       ///< per segment: world orientation (local +z = axis)
-  std::vector<Vec3> base;           ///< per segment: world base position (m)
+  std::vector<Quat> rotation;       ///< per segment: orientation in the tree frame (local +z = axis)
+  std::vector<Vec3> base;           ///< per segment: base position in the tree frame (m)
   std::vector<Quat> leaf_rotation;  ///< per leaf: extra rotation in the leaf's own frame (flutter)
 
   /// The rest pose of a tree (segment frames as generated, leaves unrotated).
   static Pose rest(const Tree& tree);
 };
 
-/// Skinning transform of segment i: maps a rest-pose world point to its posed world point:
+/// Skinning transform of segment i: maps a rest-pose point to its posed point (tree frame):
 /// T(pose.base) * R(pose.rotation) * R(rest.rotation)^-1 * T(-rest.base).
 Mat4 segment_skin_matrix(const Skeleton& rest, const Pose& pose, size_t i);
 /// How far segment i is bent from rest, radians: the angle of its rotation relative to its
 /// parent segment in `pose` against the same relative rotation at rest (the trunk's base
 /// segment: against its rest orientation).
 double segment_bend_rad(const Skeleton& rest, const Pose& pose, size_t i);
-/// World transform of leaf i's model frame in `pose` (includes its size as a uniform scale).
+/// Transform of leaf i's model frame into the tree frame in `pose` (includes its size as a
+/// uniform scale); times Scene::instance_matrix for the world.
 Mat4 leaf_world_matrix(const Tree& tree, const Pose& pose, size_t i);
 
 }  // namespace treesway

@@ -1,7 +1,5 @@
 // A scene: many trees, each with its own position, species, seed and solver state, in one
 // wind field sampled where each tree stands, so gusts cross the forest.
-// CONTRACT (foundation): the declarations below are used by the renderer, the exporter and
-// the CLI; the sim module implements them and may add to them.
 #pragma once
 
 #include <cstdint>
@@ -67,7 +65,6 @@ class Scene {
   const WindField& wind() const;
   const SceneDesc& desc() const;
 
-  // --- added by the sim module ---
   /// The first natural sway frequency of tree i's trunk from its modal model (beam solver;
   /// 0 for the paper solver, which has no natural frequency), Hz.
   double trunk_frequency_hz(size_t i) const;

@@ -1,5 +1,4 @@
 // Solver choice and aerodynamic constants (docs/scene-format.md "[sim]", docs/physics.md).
-// CONTRACT (foundation): the sim module fills this in; `solver` stays.
 // Every field: unit, default, allowed range (checked by validate_sim_params on entry).
 #pragma once
 

@@ -15,7 +15,7 @@ namespace treesway {
 /// A bark vertex, 40 bytes. Skinned by two segments: `segment` with `weight` and its parent
 /// segment (skeleton.parent[segment]) with 1 - weight; weight is 1 where there is no parent.
 struct MeshVertex {
-  Vec3 position;     ///< rest pose, world (m)
+  Vec3 position;     ///< rest pose, tree frame (m)
   Vec3 normal;       ///< unit
   Vec2 uv;           ///< u around the tube (0..1), v along it in metres / bark texture scale
   uint32_t segment;  ///< index into the skeleton

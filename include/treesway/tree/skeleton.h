@@ -5,8 +5,9 @@
 // segment's parent has a smaller index: one forward pass over [0, n) poses the tree, one
 // backward pass gathers loads from the tips to the root.
 //
-// Coordinates: metres, +z up, the trunk's base at the origin. A segment's local frame has
-// its axis along local +z; its world rest orientation is `rotation[i]`.
+// Coordinates: the tree's own frame, metres, +z up, the trunk's base at the origin (a scene
+// places the tree in the world with Scene::instance_matrix). A segment's local frame has its
+// axis along local +z; its rest orientation in the tree frame is `rotation[i]`.
 #pragma once
 
 #include <cstdint>
@@ -32,8 +33,8 @@ struct Skeleton {
   // --- per segment ---
   std::vector<int32_t> parent;     ///< parent segment, < own index; -1 for the trunk's base
   std::vector<int32_t> branch;     ///< index into `branches`
-  std::vector<Vec3> base;          ///< world rest position of the base (m)
-  std::vector<Quat> rotation;      ///< world rest orientation; local +z is the axis
+  std::vector<Vec3> base;          ///< rest position of the base, tree frame (m)
+  std::vector<Quat> rotation;      ///< rest orientation in the tree frame; local +z is the axis
   std::vector<float> length;       ///< m
   std::vector<float> radius_base;  ///< m
   std::vector<float> radius_tip;   ///< m

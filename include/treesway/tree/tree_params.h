@@ -1,7 +1,5 @@
 // A species: the IFS maps, the trunk, leaves and wood. Documented field by field in
 // docs/tree-format.md; every field has a unit, a default and an allowed range.
-// CONTRACT (foundation): the IFS helper fills in the fields of the IFS, trunk and leaves;
-// the names below are used by other modules and stay.
 #pragma once
 
 #include <cstdint>

@@ -11,8 +11,8 @@
 //    sections of the reference. Note that along y = z = 0 six of the twelve gradients give 0,
 //    so noise1 is flat over some cells; generic lines through 3-D noise do not have this
 //    (the wind field samples such lines, see wind_field.cpp).
-//  - A float path (noise3f) for speed: the same arithmetic in float, differing only by
-//    rounding.
+//  - A float path (src/wind/perlin_float.h, used by the wind field) for speed: the same
+//    arithmetic in float, differing only by rounding.
 //  - Periodic variants (noise3_periodic): the lattice coordinate is wrapped modulo a chosen
 //    integer period per axis before hashing, so noise(x + P, y, z) == noise(x, y, z); with
 //    all periods 256 they equal the reference. Used for seamless loops.
@@ -42,15 +42,9 @@ double noise3(double x, double y, double z);
 double noise2(double x, double y);  ///< noise3(x, y, 0)
 double noise1(double x);            ///< noise3(x, 0, 0)
 
-/// Float path: the same algorithm in single precision.
-float noise3f(float x, float y, float z);
-
 /// Periodic noise: noise3_periodic(x + k px, y + l py, z + m pz, ...) == noise3_periodic(x, y,
 /// z, ...) for integers k, l, m. Periods must be >= 1 (clamped). Periods of 256 give noise3.
 double noise3_periodic(double x, double y, double z, int px, int py, int pz);
-/// Float path of noise3_periodic; the lattice cell comes as a wrapped integer so that large
-/// coordinates lose no pattern: the caller passes x = ix + fx with fx in [0, 1).
-float noise3f_cell(int ix, int iy, int iz, float fx, float fy, float fz, int px, int py, int pz);
 
 /// Fractal sum (fBm) of improved noise, the paper's "several coherent noises, frequency
 /// rising and amplitude falling": sum_k persistence^k noise3(lacunarity^k p + offset_k).
@@ -72,9 +66,5 @@ struct Fbm {
 /// the same fade curve. lattice_value(i) is the value at integer i.
 double lattice_value(int64_t i, uint64_t seed = 0);
 double value_noise1(double x, uint64_t seed = 0);
-
-/// floor(x) wrapped into [0, period) without overflow, for any finite x (pbrt-v4 style).
-/// Also returns the fractional part x - floor(x) in [0, 1).
-int wrap_floor(double x, int period, double* frac);
 
 }  // namespace treesway::perlin

@@ -1,6 +1,4 @@
 // Parameters of the wind field (docs/wind-format.md). Every field: unit, default, range.
-// CONTRACT (foundation): the wind module fills this in; `mean_speed` and `direction_deg`
-// are used by other modules and stay.
 //
 // Defaults describe a moderate breeze (Beaufort 3) over open, flat country: 5 m/s at 10 m,
 // turbulence intensity 0.15, a -5/3 spectrum, slowly wandering direction and an occasional

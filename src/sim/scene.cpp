@@ -17,6 +17,7 @@
 #include "sim/kernel_data.h"
 #include "sim/leaves.h"
 #include "sim/paper_solver.h"
+#include "sim/sim_param_table.h"
 #include "treesway/core/error.h"
 #include "treesway/core/parallel.h"
 #include "treesway/core/rng.h"
@@ -29,30 +30,15 @@ namespace {
 SimParams parse_sim_table(config::Table& t) {
   SimParams p;
   p.solver = parse_solver_name(t.choice("solver", "beam", {"beam", "paper"}));
-  p.air_density = t.number("air_density", p.air_density, 1e-9, 10.0, "kg/m^3");
-  p.bark_drag_coefficient = t.number("bark_drag_coefficient", p.bark_drag_coefficient, 0.0, 5.0);
-  p.bark_lift_coefficient = t.number("bark_lift_coefficient", p.bark_lift_coefficient, 0.0, 5.0);
-  p.leaf_drag_coefficient = t.number("leaf_drag_coefficient", p.leaf_drag_coefficient, 0.0, 5.0);
-  p.leaf_lift_coefficient = t.number("leaf_lift_coefficient", p.leaf_lift_coefficient, 0.0, 5.0);
-  p.leaf_frequency_hz = t.number("leaf_frequency", p.leaf_frequency_hz, 1e-6, 50.0, "Hz");
-  p.leaf_frequency_spread = t.number("leaf_frequency_spread", p.leaf_frequency_spread, 0.0, 0.9);
-  p.leaf_damping_ratio = t.number("leaf_damping_ratio", p.leaf_damping_ratio, 0.0, 2.0);
-  p.leaf_areal_density = t.number("leaf_areal_density", p.leaf_areal_density, 1e-9, 5.0, "kg/m^2");
-  p.leaf_max_angle_deg = t.number("leaf_max_angle", p.leaf_max_angle_deg, 1e-6, 90.0, "degrees");
-  p.leaf_twist_ratio = t.number("leaf_twist_ratio", p.leaf_twist_ratio, 1e-6, 10.0);
-  p.leaf_flutter = t.number("leaf_flutter", p.leaf_flutter, 0.0, 2.0);
-  p.leaf_reconfiguration_speed = t.number("leaf_reconfiguration_speed", p.leaf_reconfiguration_speed, 0.0, 100.0, "m/s");
-  p.leaf_dynamics = t.boolean("leaf_dynamics", p.leaf_dynamics);
-  p.max_bend_deg = t.number("max_bend", p.max_bend_deg, 1e-6, 90.0, "degrees");
-  p.wind_lattice = t.integer("wind_lattice", p.wind_lattice, 2, 16);
-  p.wind_sample_dt = t.number("wind_sample_dt", p.wind_sample_dt, 0.0, 1.0, "s");
-  p.paper_restoring = t.number("paper_restoring", p.paper_restoring, 0.0, 0.99);
-  p.paper_damping = t.number("paper_damping", p.paper_damping, 0.0, 1e6, "N s^2");
-  p.paper_drag_coefficient = t.number("paper_drag_coefficient", p.paper_drag_coefficient, 0.0, 5.0);
-  p.paper_lift_coefficient = t.number("paper_lift_coefficient", p.paper_lift_coefficient, 0.0, 5.0);
-  p.paper_max_sine = t.number("paper_max_sine", p.paper_max_sine, 1e-6, 1.0);
-  p.beam_max_dt = t.number("beam_max_dt", p.beam_max_dt, 1e-6, 1.0, "s");
-  p.paper_max_dt = t.number("paper_max_dt", p.paper_max_dt, 1e-6, 1.0, "s");
+  // Every other key from the one table (sim/sim_param_table.cpp), as validate_sim_params checks it.
+  for (const sim::SimParamInfo& r : sim::sim_param_table()) {
+    if (auto m = std::get_if<double SimParams::*>(&r.member))
+      p.**m = t.number(r.key, p.**m, r.lo, r.hi, r.unit);
+    else if (auto i = std::get_if<int SimParams::*>(&r.member))
+      p.**i = t.integer(r.key, p.**i, int(r.lo), int(r.hi));
+    else if (auto b = std::get_if<bool SimParams::*>(&r.member))
+      p.**b = t.boolean(r.key, p.**b);
+  }
   t.finish();
   return p;
 }

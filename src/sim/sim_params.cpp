@@ -2,35 +2,20 @@
 
 #include <cmath>
 
+#include "sim/sim_param_table.h"
 #include "treesway/core/error.h"
 
 namespace treesway {
 
 void validate_sim_params(const SimParams& p) {
-  auto where = [](const char* key) { return SourceLocation{"", 0, std::string("sim.") + key}; };
-  require_range(p.air_density, 1e-9, 10.0, "air density", where("air_density"), "kg/m^3");
-  require_range(p.bark_drag_coefficient, 0.0, 5.0, "bark drag coefficient", where("bark_drag_coefficient"));
-  require_range(p.bark_lift_coefficient, 0.0, 5.0, "bark lift coefficient", where("bark_lift_coefficient"));
-  require_range(p.leaf_drag_coefficient, 0.0, 5.0, "leaf drag coefficient", where("leaf_drag_coefficient"));
-  require_range(p.leaf_lift_coefficient, 0.0, 5.0, "leaf lift coefficient", where("leaf_lift_coefficient"));
-  require_range(p.leaf_frequency_hz, 1e-6, 50.0, "leaf frequency", where("leaf_frequency"), "Hz");
-  require_range(p.leaf_frequency_spread, 0.0, 0.9, "leaf frequency spread", where("leaf_frequency_spread"));
-  require_range(p.leaf_damping_ratio, 0.0, 2.0, "leaf damping ratio", where("leaf_damping_ratio"));
-  require_range(p.leaf_areal_density, 1e-9, 5.0, "leaf areal density", where("leaf_areal_density"), "kg/m^2");
-  require_range(p.leaf_max_angle_deg, 1e-6, 90.0, "leaf max angle", where("leaf_max_angle"), "degrees");
-  require_range(p.leaf_twist_ratio, 1e-6, 10.0, "leaf twist ratio", where("leaf_twist_ratio"));
-  require_range(p.leaf_flutter, 0.0, 2.0, "leaf flutter", where("leaf_flutter"));
-  require_range(p.leaf_reconfiguration_speed, 0.0, 100.0, "leaf reconfiguration speed", where("leaf_reconfiguration_speed"), "m/s");
-  require_range(p.max_bend_deg, 1e-6, 90.0, "max bend", where("max_bend"), "degrees");
-  require_range(p.wind_lattice, 2, 16, "wind lattice points per axis", where("wind_lattice"));
-  require_range(p.wind_sample_dt, 0.0, 1.0, "wind sample interval", where("wind_sample_dt"), "s");
-  require_range(p.paper_restoring, 0.0, 0.99, "paper restoring factor", where("paper_restoring"));
-  require_range(p.paper_damping, 0.0, 1e6, "paper damping", where("paper_damping"), "N s^2");
-  require_range(p.paper_drag_coefficient, 0.0, 5.0, "paper drag coefficient", where("paper_drag_coefficient"));
-  require_range(p.paper_lift_coefficient, 0.0, 5.0, "paper lift coefficient", where("paper_lift_coefficient"));
-  require_range(p.paper_max_sine, 1e-6, 1.0, "paper max sine", where("paper_max_sine"));
-  require_range(p.beam_max_dt, 1e-6, 1.0, "beam max dt", where("beam_max_dt"), "s");
-  require_range(p.paper_max_dt, 1e-6, 1.0, "paper max dt", where("paper_max_dt"), "s");
+  // The same table and ranges as the scene-file reader (sim/sim_param_table.cpp).
+  for (const sim::SimParamInfo& r : sim::sim_param_table()) {
+    const SourceLocation where{"", 0, std::string("sim.") + r.key};
+    if (auto m = std::get_if<double SimParams::*>(&r.member))
+      require_range(p.**m, r.lo, r.hi, "value", where, r.unit);
+    else if (auto i = std::get_if<int SimParams::*>(&r.member))
+      require_range(double(p.**i), r.lo, r.hi, "value", where, r.unit);
+  }
 }
 
 const char* solver_name(SolverKind kind) { return kind == SolverKind::Paper ? "paper" : "beam"; }

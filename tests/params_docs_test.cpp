@@ -1,0 +1,80 @@
+// The parameter tables in docs/ are generated from the tables in the code (one table per
+// parameter struct: key, member, unit, default, range, meaning) and must match them. When a
+// parameter changes, regenerate: TREESWAY_UPDATE_DOCS=1 build/tests/params_docs_test.
+// And the table drives both ways in: a value out of range is rejected from a file and from
+// code alike, with the same key.
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include "sim/sim_param_table.h"
+#include "treesway/core/error.h"
+#include "treesway/sim/scene.h"
+
+using namespace treesway;
+
+namespace {
+
+const char* kBegin = "<!-- generated from src/sim/sim_param_table.cpp by tests/params_docs_test.cpp; do not edit -->\n";
+const char* kEnd = "<!-- end of generated table -->\n";
+
+std::string read(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+void expect_generated(const std::string& doc, const std::string& table) {
+  const std::string path = std::string(TREESWAY_SOURCE_DIR) + "/" + doc;
+  std::string text = read(path);
+  const size_t b = text.find(kBegin), e = text.find(kEnd);
+  ASSERT_NE(b, std::string::npos) << path << " lacks the marker " << kBegin;
+  ASSERT_NE(e, std::string::npos) << path << " lacks the marker " << kEnd;
+  const size_t from = b + std::string(kBegin).size();
+  if (const char* u = std::getenv("TREESWAY_UPDATE_DOCS"); u && std::string(u) == "1") {
+    text.replace(from, e - from, table);
+    std::ofstream(path, std::ios::binary) << text;
+    std::printf("rewrote the generated table in %s\n", path.c_str());
+    return;
+  }
+  EXPECT_EQ(text.substr(from, e - from), table)
+      << doc << " is out of date with the parameter table; regenerate: TREESWAY_UPDATE_DOCS=1 " << "params_docs_test";
+}
+
+TEST(ParamsDocs, SimTableInSceneFormatIsGenerated) { expect_generated("docs/scene-format.md", sim::sim_params_markdown()); }
+
+// Every row: its upper bound + something is rejected from a scene file and from code, and
+// both errors name the key.
+TEST(ParamsTable, SimValuesOutOfRangeFailFromFilesAndFromCodeAlike) {
+  const std::string dir = ::testing::TempDir();
+  int checked = 0;
+  for (const sim::SimParamInfo& r : sim::sim_param_table()) {
+    if (std::holds_alternative<bool SimParams::*>(r.member)) continue;
+    const double bad = r.hi + 1.0;
+    SimParams p;
+    if (auto m = std::get_if<double SimParams::*>(&r.member)) p.**m = bad;
+    if (auto i = std::get_if<int SimParams::*>(&r.member)) p.**i = int(bad);
+    try {
+      validate_sim_params(p);
+      ADD_FAILURE() << r.key << " = " << bad << " accepted from code";
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(std::string("sim.") + r.key), std::string::npos) << e.what();
+    }
+    const std::string file = dir + "/params_table_" + r.key + ".toml";
+    std::ofstream(file) << "[sim]\n" << r.key << " = " << (std::holds_alternative<int SimParams::*>(r.member) ? std::to_string(int(bad)) : std::to_string(bad)) << "\n[[tree]]\npreset = \"birch\"\n";
+    try {
+      (void)load_scene_file(file);
+      ADD_FAILURE() << r.key << " = " << bad << " accepted from a file";
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(r.key), std::string::npos) << e.what();
+    }
+    ++checked;
+  }
+  EXPECT_GE(checked, 20);
+}
+
+}  // namespace

@@ -3,6 +3,7 @@
 // batched == scalar, and bad parameters rejected.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <complex>
 #include <cstdio>
@@ -184,17 +185,37 @@ TEST(Wind, GustEventsRiseHoldAndFall) {
   w.gust_probability = 1.0;
   w.gust_interval = 20;
   const WindField f(w, 8);
+  const double peak_max = w.gust_strength * w.mean_speed;
+  // Sample every 10 ms and cut the series into events (runs of g > 0). Each must rise
+  // monotonically for gust_rise (2 s), hold its peak for gust_hold (3 s), fall monotonically
+  // for gust_fall (4 s), with a peak of a * strength * mean_speed, a in [0.5, 1].
+  const double dt = 0.01;
   int events = 0;
-  double last = 0;
-  bool rising = false;
-  for (double t = 0; t < 2000; t += 0.05) {
-    const double g = f.gust_event(Vec3(0.0f), t);
+  std::vector<double> run;
+  auto check_event = [&](const std::vector<double>& g) {
+    ++events;
+    const double peak = *std::max_element(g.begin(), g.end());
+    EXPECT_GE(peak, 0.5 * peak_max - 1e-9);
+    EXPECT_LE(peak, peak_max + 1e-12);
+    const size_t first_peak = size_t(std::find(g.begin(), g.end(), peak) - g.begin());
+    const size_t last_peak = g.size() - 1 - size_t(std::find(g.rbegin(), g.rend(), peak) - g.rbegin());
+    for (size_t i = 1; i <= first_peak; ++i) EXPECT_GE(g[i], g[i - 1]) << "rising, event " << events;
+    for (size_t i = first_peak; i <= last_peak; ++i) EXPECT_EQ(g[i], peak) << "holding, event " << events;
+    for (size_t i = last_peak + 1; i < g.size(); ++i) EXPECT_LE(g[i], g[i - 1]) << "falling, event " << events;
+    EXPECT_NEAR(double(first_peak) * dt, w.gust_rise, 2 * dt) << "event " << events;
+    EXPECT_NEAR(double(last_peak - first_peak) * dt, w.gust_hold, 2 * dt) << "event " << events;
+    EXPECT_NEAR(double(g.size() - last_peak) * dt, w.gust_fall, 2 * dt) << "event " << events;
+  };
+  for (int k = 0; k < 200000; ++k) {  // 2000 s
+    const double g = f.gust_event(Vec3(0.0f), k * dt);
     EXPECT_GE(g, 0.0);
-    EXPECT_LE(g, w.gust_strength * w.mean_speed + 1e-12);
-    if (g > 0 && last == 0) ++events, rising = true;
-    last = g;
+    if (g > 0) {
+      run.push_back(g);
+    } else if (!run.empty()) {
+      check_event(run);
+      run.clear();
+    }
   }
-  (void)rising;
   EXPECT_NEAR(events, 100, 2);  // one per 20 s slot
   // A gust at the origin arrives at x = 100 m downwind 100 / U = 20 s later.
   for (double t = 0; t < 200; t += 0.5)

@@ -81,10 +81,7 @@ size_t green_pixels(const Image& img) {
 
 }  // namespace
 
-TEST(Render, ContextIsCoreProfile33OrNewer) {
-  const std::string d = context().description();
-  EXPECT_NE(d.find("OpenGL"), std::string::npos) << d;
-}
+// The context itself (version, profile, clear and draw read back): gl/context_gltest.cpp.
 
 TEST(Render, FrameIsNotEmptyAndShowsTheTree) {
   Rig rig;

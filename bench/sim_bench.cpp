@@ -13,7 +13,7 @@
 #include "sim/kernel_data.h"
 #include "sim/leaves.h"
 #include "sim/paper_solver.h"
-#include "../tests/sim_trees.h"
+#include "sim_trees.h"
 #include "treesway/core/parallel.h"
 #include "treesway/sim/scene.h"
 #include "treesway/tree/tree_params.h"

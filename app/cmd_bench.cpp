@@ -48,6 +48,7 @@ struct BenchOptions {
     t.seed = src.seed;
     d.trees.push_back(std::move(t));
     d.source = label;
+    d.sim.kernels = sway_kernels_from_environment();
     return d;
   }
   std::vector<std::string> only;  // parts to run; empty = all
@@ -193,7 +194,8 @@ void bench_simulate_cli(const BenchOptions& o) {
 }
 
 void bench_sim(const BenchOptions& o) {
-  std::printf("\nSway simulation (%s, wind included; kernels: %s)\n", o.label.c_str(), sway_kernel_isa());
+  std::printf("\nSway simulation (%s, wind included; kernels: %s)\n", o.label.c_str(),
+              sway_kernel_isa(sway_kernels_from_environment()));
   for (SolverKind solver : {SolverKind::Beam, SolverKind::Paper}) {
     for (int threads : {1, o.threads}) {
       SceneDesc desc = o.one_tree();

@@ -257,7 +257,7 @@ void run(SimulateArgs& a) {
   std::printf("speed: %.3g segment-steps/s (%zu segments x %zu steps in %.2f s wall, %s kernels, %d thread(s), "
               "statistics included)\n",
               double(segments) * double(total_steps) / std::max(1e-9, wall), segments, total_steps, wall,
-              sway_kernel_isa(), threads);
+              sway_kernel_isa(desc.sim.kernels), threads);
   if (!a.csv.empty()) std::printf("wrote %s\n", a.csv.c_str());
   if (!a.plot.empty()) std::printf("wrote %s\n", a.plot.c_str());
 }

@@ -4,6 +4,7 @@
 #include <cctype>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 
 #include "treesway/core/error.h"
 
@@ -45,18 +46,26 @@ void add_scene_options(CLI::App* cmd, SceneSource& src) {
 }
 
 SceneDesc SceneSource::load(const Limits& limits) const {
-  if (!scene_file.empty()) return load_scene_file(scene_file, limits);
-  if (!tree_file.empty()) {
-    SceneDesc d;
+  SceneDesc desc;
+  if (!scene_file.empty()) {
+    desc = load_scene_file(scene_file, limits);
+  } else if (!tree_file.empty()) {
     SceneTreeDesc t;
     t.species = tree_file;
     t.params = load_tree_file(tree_file, limits.max_file_bytes);
     t.seed = seed;
-    d.trees.push_back(std::move(t));
-    d.source = tree_file;
-    return d;
+    desc.trees.push_back(std::move(t));
+    desc.source = tree_file;
+  } else {
+    desc = scene_from_preset(preset.empty() ? kDefaultPreset : preset, seed);
   }
-  return scene_from_preset(preset.empty() ? kDefaultPreset : preset, seed);
+  desc.sim.kernels = sway_kernels_from_environment();
+  return desc;
+}
+
+SwayIsa sway_kernels_from_environment() {
+  const char* env = std::getenv("TREESWAY_SIMD");
+  return parse_sway_isa(env ? env : "", "TREESWAY_SIMD");
 }
 
 void WindOverrides::add(CLI::App* cmd) {

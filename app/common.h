@@ -42,6 +42,11 @@ struct SceneSource {
 };
 void add_scene_options(CLI::App* cmd, SceneSource& src);
 
+/// The sway kernels TREESWAY_SIMD asks for (portable, avx2, avx512; unset or empty: the best
+/// this machine has). All give the same motion; it is for speed comparisons and debugging.
+/// Another value is an InputError (exit 2). SceneSource::load puts it into SceneDesc::sim.
+SwayIsa sway_kernels_from_environment();
+
 /// --beaufort, --wind-speed, --wind-direction: change the scene's wind before simulating. The
 /// same flags on every command that runs wind (simulate, render, view, export; wind itself
 /// takes them as the names of its --speed / --direction).

@@ -12,7 +12,8 @@ foreach(src ${CPU_TESTS})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
   target_link_libraries(${name} PRIVATE treesway GTest::gtest_main treesway_warnings)
-  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR})
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR}
+                             ${PROJECT_SOURCE_DIR}/testing)
   target_compile_definitions(${name} PRIVATE TREESWAY_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   add_dependencies(${name} treesway_cli)
   set(labels cpu)
@@ -37,7 +38,7 @@ if(TREESWAY_BUILD_RENDER)
   foreach(src ${GL_TESTS})
     get_filename_component(name ${src} NAME_WE)
     add_executable(${name} ${src})
-    target_link_libraries(${name} PRIVATE treesway_render GTest::gtest_main treesway_warnings)
+    target_link_libraries(${name} PRIVATE treesway_render GTest::gtest_main treesway_warnings PkgConfig::EPOXY)
     target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR} /usr/include/stb)
     target_compile_definitions(${name} PRIVATE TREESWAY_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
     add_dependencies(${name} treesway_cli)
@@ -66,6 +67,18 @@ endforeach()
 # run examples/consumer against it with find_package(treesway).
 if(NOT TREESWAY_SANITIZE)  # the consumer links the installed library without the sanitizer runtime
 add_test(NAME install_and_consume
-         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install_consumer.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install_consumer.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR}
+                 $<IF:$<BOOL:${TREESWAY_BUILD_RENDER}>,1,0>)
 set_tests_properties(install_and_consume PROPERTIES LABELS cli TIMEOUT 600)
 endif()
+
+# The module graph is a DAG (docs/architecture.md): no #include against the order, and the
+# check itself rejects a planted violation (so it cannot pass by finding nothing).
+add_test(NAME module_order COMMAND ${CMAKE_COMMAND} -DROOT=${PROJECT_SOURCE_DIR}
+         -P ${PROJECT_SOURCE_DIR}/cmake/check_module_order.cmake)
+add_test(NAME module_order_rejects_violation COMMAND ${CMAKE_COMMAND}
+         -DROOT=${CMAKE_CURRENT_SOURCE_DIR}/data/module_order_violation
+         -P ${PROJECT_SOURCE_DIR}/cmake/check_module_order.cmake)
+set_tests_properties(module_order module_order_rejects_violation PROPERTIES LABELS cpu)
+set_tests_properties(module_order_rejects_violation PROPERTIES
+                     PASS_REGULAR_EXPRESSION "src/core/bad.h: #include .treesway/sim/scene.h.: module core may not")

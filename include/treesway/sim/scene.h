@@ -1,7 +1,5 @@
 // A scene: many trees, each with its own position, species, seed and solver state, in one
 // wind field sampled where each tree stands, so gusts cross the forest.
-// CONTRACT (foundation): the declarations below are used by the renderer, the exporter and
-// the CLI; the sim module implements them and may add to them.
 #pragma once
 
 #include <cstdint>
@@ -41,10 +39,10 @@ SceneDesc load_scene_file(const std::string& path, const Limits& limits = {});
 /// A one-tree scene of a preset species in default wind.
 SceneDesc scene_from_preset(const std::string& preset, uint64_t seed = 1);
 
-/// The instruction set the sway kernels use on this machine: "avx512", "avx2" or "portable"
-/// (chosen by CPUID; TREESWAY_SIMD=portable or avx2 in the environment lowers it). All three
-/// give bit-identical motion; they differ only in speed.
-const char* sway_kernel_isa();
+/// The instruction set the sway kernels of a scene with `sim.kernels = requested` use on this
+/// machine: "avx512", "avx2" or "portable" (the request lowered to what CPUID and the build
+/// have). All three give bit-identical motion; they differ only in speed.
+const char* sway_kernel_isa(SwayIsa requested = SwayIsa::best);
 
 class Scene {
  public:
@@ -67,7 +65,6 @@ class Scene {
   const WindField& wind() const;
   const SceneDesc& desc() const;
 
-  // --- added by the sim module ---
   /// The first natural sway frequency of tree i's trunk from its modal model (beam solver;
   /// 0 for the paper solver, which has no natural frequency), Hz.
   double trunk_frequency_hz(size_t i) const;

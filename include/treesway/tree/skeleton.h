@@ -5,13 +5,15 @@
 // segment's parent has a smaller index: one forward pass over [0, n) poses the tree, one
 // backward pass gathers loads from the tips to the root.
 //
-// Coordinates: metres, +z up, the trunk's base at the origin. A segment's local frame has
-// its axis along local +z; its world rest orientation is `rotation[i]`.
+// Coordinates: the tree's own frame, metres, +z up, the trunk's base at the origin (a scene
+// places the tree in the world with Scene::instance_matrix). A segment's local frame has its
+// axis along local +z; its rest orientation in the tree frame is `rotation[i]`.
 #pragma once
 
 #include <cstdint>
 #include <vector>
 
+#include "treesway/core/limits.h"
 #include "treesway/core/math.h"
 
 namespace treesway {
@@ -31,8 +33,8 @@ struct Skeleton {
   // --- per segment ---
   std::vector<int32_t> parent;     ///< parent segment, < own index; -1 for the trunk's base
   std::vector<int32_t> branch;     ///< index into `branches`
-  std::vector<Vec3> base;          ///< world rest position of the base (m)
-  std::vector<Quat> rotation;      ///< world rest orientation; local +z is the axis
+  std::vector<Vec3> base;          ///< rest position of the base, tree frame (m)
+  std::vector<Quat> rotation;      ///< rest orientation in the tree frame; local +z is the axis
   std::vector<float> length;       ///< m
   std::vector<float> radius_base;  ///< m
   std::vector<float> radius_tip;   ///< m
@@ -69,5 +71,12 @@ struct Tree {
   Leaves leaves;
   uint64_t seed = 0;
 };
+
+namespace ifs {
+struct IfsParams;
+/// Deterministic iteration of the IFS into a skeleton: T_depth, breadth first (src/tree/grow.cpp).
+/// Throws InputError when segment_count(p) > limits.max_segments (checked before allocating).
+void grow_skeleton(const IfsParams& p, uint64_t seed, const Limits& limits, Skeleton& out);
+}  // namespace ifs
 
 }  // namespace treesway

@@ -3,7 +3,7 @@
 # Idempotent: packages already present are skipped, so a second run costs seconds.
 #   scripts/install-deps.sh          build + test dependencies
 #   scripts/install-deps.sh --clients also the real glTF clients used by optional tests
-#                                     (Blender, the Khronos validator and three.js from npm)
+#                                     (Blender, Chromium, the Khronos validator and three.js from npm)
 set -euo pipefail
 
 packages=(
@@ -21,7 +21,7 @@ for arg in "$@"; do
     *) echo "install-deps.sh: unknown option '$arg' (allowed: --clients)" >&2; exit 2 ;;
   esac
 done
-if [ "$want_clients" = 1 ]; then packages+=(blender python3-numpy); fi
+if [ "$want_clients" = 1 ]; then packages+=(blender python3-numpy chromium); fi
 # Node.js may come from elsewhere with its own npm; only ask Debian for it when absent.
 command -v npm >/dev/null 2>&1 || packages+=(nodejs npm)
 

@@ -8,6 +8,7 @@
 #include "treesway/io/atomic_file.h"
 #include "treesway/io/gltf_export.h"
 #include "treesway/io/obj.h"
+#include "treesway/io/textures.h"
 #include "treesway/tree/mesh.h"
 #include "treesway/tree/stats.h"
 
@@ -39,8 +40,15 @@ void run(const GenerateArgs& a) {
   mat.bark_color = params.bark_color;
   mat.leaf_color = params.leaves.color;
   if (!a.no_textures) {
-    mat.bark_texture_png = gltf_bark_texture_png(256);
-    if (!a.no_leaves) mat.leaf_texture_png = gltf_leaf_texture_png(256);
+    // The species' textures (io/textures.h); OBJ viewers show map_Kd alone, so the leaf's
+    // neutral detail map is tinted to the leaf colour here.
+    const BarkTextures bt = make_bark_textures(resolve_bark_pattern(params.bark, params.name), params.bark_color, 512, a.src.seed);
+    mat.bark_texture_png = encode_png(bt.albedo);
+    if (!a.no_leaves) {
+      const LeafShape shape = resolve_leaf_shape(params.leaves.shape, params.name, params.leaves.crossed);
+      const LeafTextures lt = make_leaf_textures(shape, params.leaves.aspect, 512, a.src.seed);
+      mat.leaf_texture_png = encode_png(tint_image(lt.albedo, params.leaves.color / glm::max(lt.mean, Vec3(0.05f))));
+    }
   }
   const ObjFiles files = write_obj(out, bark_mesh, a.no_leaves ? nullptr : &leaf_mesh, mat);
   if (!a.quiet) {

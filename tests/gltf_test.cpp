@@ -279,15 +279,40 @@ TEST(GltfExport, RoundTripThroughTinygltf) {
     EXPECT_EQ(in.minValues[0], 0.0);
     EXPECT_EQ(m.accessors[static_cast<size_t>(s.output)].count, S);
   }
-  // Materials: leaves cut out and double sided, both textured with embedded PNGs.
+  // Materials: bark with normal and occlusion maps; leaves cut out, double sided, with a
+  // normal map and light through them; all textures embedded PNGs.
   ASSERT_EQ(m.materials.size(), 2u);  // one species: its bark and its leaves
+  const auto& bark_mat = m.materials[0];
+  EXPECT_GE(bark_mat.normalTexture.index, 0);
+  EXPECT_GE(bark_mat.occlusionTexture.index, 0);
+  EXPECT_GE(bark_mat.pbrMetallicRoughness.metallicRoughnessTexture.index, 0);
   EXPECT_EQ(m.materials[1].alphaMode, "MASK");
   EXPECT_TRUE(m.materials[1].doubleSided);
-  ASSERT_EQ(m.images.size(), 2u);
+  EXPECT_GE(m.materials[1].normalTexture.index, 0);
+  EXPECT_TRUE(m.materials[1].extensions.count("KHR_materials_diffuse_transmission"));
+  EXPECT_NE(std::find(m.extensionsUsed.begin(), m.extensionsUsed.end(), "KHR_materials_diffuse_transmission"), m.extensionsUsed.end());
+  EXPECT_TRUE(m.extensionsRequired.empty());  // clients without it still load the file
+  ASSERT_EQ(m.images.size(), 5u);  // bark colour, occlusion-roughness, normal; leaf colour, normal
   for (const auto& img : m.images) {
     EXPECT_EQ(img.mimeType, "image/png");
     EXPECT_GT(img.width, 0);  // tinygltf decoded the embedded PNG
   }
+  // COLOR_0 on bark and leaves: the crown's shading, in [0, 1], darker inside than out.
+  for (const auto& mesh : m.meshes)
+    for (const auto& p : mesh.primitives) {
+      ASSERT_TRUE(p.attributes.count("COLOR_0"));
+      const auto c = read_accessor<float>(m, p.attributes.at("COLOR_0"), 4);
+      float lo = 1.0f, hi = 0.0f;
+      for (size_t v = 0; v < c.size() / 4; ++v) {
+        for (int k = 0; k < 4; ++k) {
+          EXPECT_GE(c[v * 4 + k], 0.0f);
+          EXPECT_LE(c[v * 4 + k], 1.0f);
+        }
+        lo = std::min(lo, c[v * 4 + 1]);
+        hi = std::max(hi, c[v * 4 + 1]);
+      }
+      EXPECT_GT(hi - lo, 0.05f) << "crown shading varies";
+    }
   // Every vertex: weights sum to 1, joints in range; POSITION bounds match the data.
   for (const auto& mesh : m.meshes)
     for (const auto& p : mesh.primitives) {

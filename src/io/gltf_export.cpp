@@ -37,6 +37,8 @@
 #include "treesway/core/error.h"
 #include "treesway/io/atomic_file.h"
 #include "treesway/io/gltf_export.h"
+#include "treesway/io/textures.h"
+#include "treesway/tree/appearance.h"
 
 namespace treesway {
 
@@ -359,6 +361,138 @@ tinygltf::Value to_value(const nlohmann::json& j) {
   }
 }
 
+// ---- Materials (docs/gltf.md "Materials"): per species look, textures from io/textures.h ----
+
+// The textures of one species look, embedded once and shared by every tree that has it.
+struct SpeciesMaterials {
+  int bark = -1, leaf = -1;
+  Vec3 leaf_mean{0.8f};  // mean of the leaf albedo texture (the leaf colours divide by it)
+};
+
+int embed_texture(tinygltf::Model& model, BufferBuilder& bb, const Image& image, bool normal_map, const std::string& name) {
+  const std::string png = encode_png(gltf_texture_image(image, normal_map));
+  tinygltf::Image img;
+  img.name = name;
+  img.mimeType = "image/png";
+  img.bufferView = bb.view(png.data(), png.size());
+  model.images.push_back(img);
+  tinygltf::Texture tex;
+  tex.sampler = 0;
+  tex.source = static_cast<int>(model.images.size() - 1);
+  model.textures.push_back(tex);
+  return static_cast<int>(model.textures.size() - 1);
+}
+
+SpeciesMaterials add_species_materials(tinygltf::Model& model, BufferBuilder& bb, const GltfTreeInput& in, const std::string& species) {
+  SpeciesMaterials out;
+  const BarkTextures bt = make_bark_textures(in.bark, glm::clamp(in.bark_color, Vec3(0.0f), Vec3(1.0f)), 512, 1);
+  tinygltf::Material bark;
+  bark.name = "bark " + species;
+  bark.pbrMetallicRoughness.baseColorTexture.index = embed_texture(model, bb, bt.albedo, false, "bark " + species);
+  bark.pbrMetallicRoughness.baseColorFactor = {1.0, 1.0, 1.0, 1.0};
+  const int orm = embed_texture(model, bb, bt.orm, false, "bark occlusion-roughness " + species);
+  bark.pbrMetallicRoughness.metallicRoughnessTexture.index = orm;
+  bark.pbrMetallicRoughness.metallicFactor = 1.0;  // times the texture's B = 0
+  bark.pbrMetallicRoughness.roughnessFactor = 1.0;
+  bark.occlusionTexture.index = orm;
+  bark.occlusionTexture.strength = 1.0;
+  bark.normalTexture.index = embed_texture(model, bb, bt.normal, true, "bark normal " + species);
+  out.bark = static_cast<int>(model.materials.size());
+  model.materials.push_back(bark);
+
+  const LeafTextures lt = make_leaf_textures(in.leaf_shape, std::clamp(in.leaf_aspect, 0.01f, 4.0f), 512, 1);
+  out.leaf_mean = glm::max(lt.mean, Vec3(0.05f));
+  tinygltf::Material leaf;
+  leaf.name = "leaf " + species;
+  leaf.pbrMetallicRoughness.baseColorTexture.index = embed_texture(model, bb, lt.albedo, false, "leaf " + species);
+  // The leaf's colour is its vertices' COLOR_0 (sun and shade leaves, autumn, crown shading).
+  leaf.pbrMetallicRoughness.baseColorFactor = {1.0, 1.0, 1.0, 1.0};
+  leaf.pbrMetallicRoughness.metallicFactor = 0.0;
+  leaf.pbrMetallicRoughness.roughnessFactor = 0.55;  // a waxy cuticle: a soft highlight
+  leaf.normalTexture.index = embed_texture(model, bb, lt.normal, true, "leaf normal " + species);
+  leaf.alphaMode = "MASK";
+  leaf.alphaCutoff = 0.5;
+  leaf.doubleSided = true;
+  // Light through the blade (KHR_materials_diffuse_transmission): a thin leaf passes about
+  // 40 % of the light diffusely, tinted by chlorophyll; clients without it ignore it.
+  tinygltf::Value::Object dt;
+  dt["diffuseTransmissionFactor"] = tinygltf::Value(0.4);
+  const Vec3 tc = glm::clamp(in.leaf_color / std::max(in.leaf_color.y, 0.05f) * Vec3(0.85f, 1.0f, 0.6f), Vec3(0.0f), Vec3(1.0f));
+  dt["diffuseTransmissionColorFactor"] =
+      tinygltf::Value(tinygltf::Value::Array{tinygltf::Value(double(tc.x)), tinygltf::Value(double(tc.y)), tinygltf::Value(double(tc.z))});
+  leaf.extensions["KHR_materials_diffuse_transmission"] = tinygltf::Value(std::move(dt));
+  out.leaf = static_cast<int>(model.materials.size());
+  model.materials.push_back(leaf);
+  return out;
+}
+
+// COLOR_0 of a tree's bark and leaves: the crown's sky visibility (CrownLight, computed from
+// the rest geometry), so the interior is darker than the rim in any client; for leaves also
+// the per-leaf colour (leaf_colors), divided by the texture's mean so that texture x COLOR_0
+// is the leaf's colour. All values in [0, 1].
+void crown_colors(const GltfTreeInput& in, const Vec3& leaf_mean, const GltfMeshData& bark, const GltfMeshData& leaves,
+                  std::vector<Vec4>& bark_color, std::vector<Vec4>& leaf_color) {
+  const Tree& tree = *in.tree;
+  const CrownLight light(tree, in.leaf_aspect, leaf_card_fill(in.leaf_shape), in.crossed_leaves);
+  float top = 0.0f;
+  for (size_t i = 0; i < tree.skeleton.size(); ++i) top = std::max(top, tree.skeleton.tip(i).z);
+  const float base_h = in.bark == BarkPattern::birch ? bark_base_height_m(top) : 0.0f;
+  bark_color.resize(bark.vertex_count());
+  for (size_t i = 0; i < bark.vertex_count(); ++i) {
+    const Vec3 g = bark.position[i];
+    const Vec3 p(g.x, -g.z, g.y);  // back to the tree frame (+z up)
+    float c = 0.35f + 0.65f * light.visibility(p);
+    // Birch: the dark fissured base (the renderer draws its own texture there).
+    if (base_h > 0.0f) c *= glm::mix(0.3f, 1.0f, std::clamp((p.z - 0.4f * base_h) / (0.6f * base_h), 0.0f, 1.0f));
+    bark_color[i] = Vec4(c, c, c, 1.0f);
+  }
+  leaf_color.clear();
+  const size_t nl = tree.leaves.count();
+  if (nl == 0 || leaves.vertex_count() == 0) return;
+  TREESWAY_CHECK(leaves.vertex_count() % nl == 0, "leaf vertices are whole leaves");
+  const size_t per_leaf = leaves.vertex_count() / nl;
+  const std::vector<float> vis = light.leaf_visibility(tree, in.leaf_aspect);
+  const std::vector<Vec3> col = leaf_colors(tree, vis, in.leaf_color, in.leaf_shape, in.season);
+  leaf_color.resize(leaves.vertex_count());
+  for (size_t i = 0; i < leaves.vertex_count(); ++i) {
+    const size_t l = i / per_leaf;
+    const Vec3 c = glm::clamp(col[l] / leaf_mean * (0.55f + 0.45f * vis[l]), Vec3(0.0f), Vec3(1.0f));
+    leaf_color[i] = Vec4(c, 1.0f);
+  }
+}
+
+// TANGENT for the normal maps (Lengyel 2001: per-triangle UV gradients summed per vertex,
+// orthogonalised against the normal). The bitangent cross(N, T) * w points toward -v, the
+// image's top row in glTF, where the normal maps' +y points (they are flipped for glTF by
+// gltf_texture_image). Degenerate UV triangles add nothing; a vertex left without a direction
+// takes any one perpendicular to its normal.
+std::vector<Vec4> vertex_tangents(const GltfMeshData& m) {
+  const size_t nv = m.vertex_count();
+  std::vector<Vec3> t(nv, Vec3(0.0f)), b(nv, Vec3(0.0f));
+  for (size_t i = 0; i + 2 < m.indices.size(); i += 3) {
+    const uint32_t a = m.indices[i], c1 = m.indices[i + 1], c2 = m.indices[i + 2];
+    const Vec3 e1 = m.position[c1] - m.position[a], e2 = m.position[c2] - m.position[a];
+    const Vec2 d1 = m.uv[c1] - m.uv[a], d2 = m.uv[c2] - m.uv[a];
+    const float det = d1.x * d2.y - d2.x * d1.y;
+    if (!(std::abs(det) > 1e-12f)) continue;
+    const Vec3 tu = (e1 * d2.y - e2 * d1.y) / det, tv = (e2 * d1.x - e1 * d2.x) / det;
+    for (uint32_t k : {a, c1, c2}) {
+      t[k] += tu;
+      b[k] += tv;
+    }
+  }
+  std::vector<Vec4> out(nv);
+  for (size_t i = 0; i < nv; ++i) {
+    const Vec3 n = m.normal[i];
+    Vec3 x = t[i] - n * glm::dot(n, t[i]);
+    if (!(glm::dot(x, x) > 1e-20f)) x = glm::cross(n, std::abs(n.x) < 0.9f ? Vec3(1.0f, 0.0f, 0.0f) : Vec3(0.0f, 1.0f, 0.0f));
+    x = glm::normalize(x);
+    out[i] = Vec4(x, glm::dot(glm::cross(n, x), -b[i]) < 0.0f ? -1.0f : 1.0f);
+  }
+  return out;
+}
+
+
 }  // namespace
 
 struct GltfWriter::Impl {
@@ -610,25 +744,13 @@ GltfExportStats GltfWriter::write(const std::filesystem::path& path) {
   BufferBuilder bb;
   bb.model = &model;
 
-  // Textures: 0 bark, 1 leaf (shared by every material).
-  const std::string bark_png = gltf_bark_texture_png(256), leaf_png = gltf_leaf_texture_png(256);
+  // One sampler for every texture; the textures come with the materials, per species look.
   tinygltf::Sampler sampler;
   sampler.magFilter = TINYGLTF_TEXTURE_FILTER_LINEAR;
   sampler.minFilter = TINYGLTF_TEXTURE_FILTER_LINEAR_MIPMAP_LINEAR;
   sampler.wrapS = TINYGLTF_TEXTURE_WRAP_REPEAT;
   sampler.wrapT = TINYGLTF_TEXTURE_WRAP_REPEAT;
   model.samplers.push_back(sampler);
-  for (const auto* png : {&bark_png, &leaf_png}) {
-    tinygltf::Image img;
-    img.name = png == &bark_png ? "bark" : "leaf";
-    img.mimeType = "image/png";
-    img.bufferView = bb.view(png->data(), png->size());
-    model.images.push_back(img);
-    tinygltf::Texture tex;
-    tex.sampler = 0;
-    tex.source = static_cast<int>(model.images.size() - 1);
-    model.textures.push_back(tex);
-  }
   GltfExportStats stats;
   stats.loop_residual_deg = degrees(loop_residual);
   stats.samples = S;
@@ -636,45 +758,28 @@ GltfExportStats GltfWriter::write(const std::filesystem::path& path) {
   stats.joints = im.total_joints;
 
   // Meshes: one glTF mesh per distinct tree geometry, bark and leaves as two primitives.
-  std::map<std::tuple<std::string, float, float, float, float, float, float>, int> material_of;
+  std::map<std::tuple<std::string, float, float, float, float, float, float, int, int, int, float>, SpeciesMaterials> material_of;
   for (size_t mi = 0; mi < im.meshes.size(); ++mi) {
     SharedMesh& sm = im.meshes[mi];
     tinygltf::Mesh mesh;
     mesh.name = "tree_mesh" + std::to_string(mi);
-    // Materials of this geometry's species: textured bark; leaves cut out by the texture's
-    // alpha (MASK) and seen from both sides.
+    // Materials of this geometry's species: bark with its normal and occlusion maps; leaves
+    // cut out by the texture's alpha (MASK), seen from both sides, letting light through.
     const TreeEntry& owner = *std::find_if(im.trees.begin(), im.trees.end(), [&](const TreeEntry& e) { return e.mesh == mi; });
     const std::string species = owner.input.species.empty() ? std::to_string(mi) : owner.input.species;
     // Trees of one species (different seeds, hence meshes) share its pair of materials.
-    const auto key = std::make_tuple(species, owner.input.bark_color.x, owner.input.bark_color.y, owner.input.bark_color.z,
-                                     owner.input.leaf_color.x, owner.input.leaf_color.y, owner.input.leaf_color.z);
-    const auto known = material_of.find(key);
-    const int bark_material = known != material_of.end() ? known->second : static_cast<int>(model.materials.size());
-    if (known == material_of.end()) {
-      material_of[key] = bark_material;
-      tinygltf::Material bark;
-      bark.name = "bark " + species;
-      bark.pbrMetallicRoughness.baseColorTexture.index = 0;
-      const Vec3 c = glm::clamp(owner.input.bark_color, Vec3(0.0f), Vec3(1.0f));
-      bark.pbrMetallicRoughness.baseColorFactor = {c.x, c.y, c.z, 1.0};
-      bark.pbrMetallicRoughness.metallicFactor = 0.0;
-      bark.pbrMetallicRoughness.roughnessFactor = 0.95;
-      model.materials.push_back(bark);
-      tinygltf::Material leaf;
-      leaf.name = "leaf " + species;
-      leaf.pbrMetallicRoughness.baseColorTexture.index = 1;
-      const Vec3 l = glm::clamp(owner.input.leaf_color, Vec3(0.0f), Vec3(1.0f));
-      leaf.pbrMetallicRoughness.baseColorFactor = {l.x, l.y, l.z, 1.0};
-      leaf.pbrMetallicRoughness.metallicFactor = 0.0;
-      leaf.pbrMetallicRoughness.roughnessFactor = 0.7;
-      leaf.alphaMode = "MASK";
-      leaf.alphaCutoff = 0.5;
-      leaf.doubleSided = true;
-      model.materials.push_back(leaf);
-    }
-    int material = bark_material;
+    const GltfTreeInput& in = owner.input;
+    const auto key = std::make_tuple(species, in.bark_color.x, in.bark_color.y, in.bark_color.z, in.leaf_color.x, in.leaf_color.y,
+                                     in.leaf_color.z, static_cast<int>(in.leaf_shape), static_cast<int>(in.bark),
+                                     static_cast<int>(in.season), in.leaf_aspect);
+    auto known = material_of.find(key);
+    if (known == material_of.end()) known = material_of.emplace(key, add_species_materials(model, bb, in, species)).first;
+    const SpeciesMaterials& mats = known->second;
+    std::vector<Vec4> bark_color, leaf_color;
+    crown_colors(in, mats.leaf_mean, sm.bark, sm.leaves, bark_color, leaf_color);
     for (GltfMeshData* m : {&sm.bark, &sm.leaves}) {
-      const int mat = material++;
+      const int mat = m == &sm.bark ? mats.bark : mats.leaf;
+      const std::vector<Vec4>& color = m == &sm.bark ? bark_color : leaf_color;
       if (m->vertex_count() == 0 || m->indices.empty()) continue;
       const size_t nv = m->vertex_count();
       tinygltf::Primitive prim;
@@ -688,6 +793,12 @@ GltfExportStats GltfWriter::write(const std::filesystem::path& path) {
                                               nv, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC3);
       prim.attributes["TEXCOORD_0"] = bb.accessor(bb.view(m->uv.data(), nv * sizeof(Vec2), TINYGLTF_TARGET_ARRAY_BUFFER), 0,
                                                   nv, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC2);
+      const std::vector<Vec4> tangent = vertex_tangents(*m);
+      prim.attributes["TANGENT"] = bb.accessor(bb.view(tangent.data(), nv * sizeof(Vec4), TINYGLTF_TARGET_ARRAY_BUFFER), 0, nv,
+                                               TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC4);
+      if (color.size() == nv)
+        prim.attributes["COLOR_0"] = bb.accessor(bb.view(color.data(), nv * sizeof(Vec4), TINYGLTF_TARGET_ARRAY_BUFFER), 0, nv,
+                                                 TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC4);
       prim.attributes["JOINTS_0"] = bb.accessor(bb.view(m->joints.data(), m->joints.size() * sizeof(uint16_t), TINYGLTF_TARGET_ARRAY_BUFFER),
                                                 0, nv, TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT, TINYGLTF_TYPE_VEC4);
       prim.attributes["WEIGHTS_0"] = bb.accessor(bb.view(m->weights.data(), m->weights.size() * sizeof(float), TINYGLTF_TARGET_ARRAY_BUFFER),
@@ -708,6 +819,11 @@ GltfExportStats GltfWriter::write(const std::filesystem::path& path) {
     sm.gltf_mesh = static_cast<int>(model.meshes.size());
     model.meshes.push_back(mesh);
   }
+  for (const tinygltf::Material& m : model.materials)
+    if (m.extensions.count("KHR_materials_diffuse_transmission")) {
+      model.extensionsUsed.push_back("KHR_materials_diffuse_transmission");
+      break;
+    }
 
   // Sample times: S keys over [0, duration], strictly increasing.
   std::vector<float> times(S);

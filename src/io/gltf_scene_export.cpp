@@ -149,6 +149,9 @@ GltfExportStats export_scene_gltf(const SceneDesc& scene_desc, const std::filesy
     in.crossed_leaves = td.params.leaves.crossed;
     in.bark_color = td.params.bark_color;
     in.leaf_color = td.params.leaves.color;
+    in.leaf_shape = resolve_leaf_shape(td.params.leaves.shape, td.params.name, td.params.leaves.crossed);
+    in.bark = resolve_bark_pattern(td.params.bark, td.params.name);
+    in.season = td.params.leaves.season;
     writer.add_tree(in);
   }
 

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstring>
 #include <string>
+#include <map>
 #include <unordered_map>
 #include <vector>
 
@@ -16,6 +17,18 @@
 #include "treesway/render/textures.h"
 
 namespace treesway::render {
+
+SpeciesLook species_look(const TreeParams& params) {
+  SpeciesLook look;
+  look.leaf_color = params.leaves.color;
+  look.bark_color = params.bark_color;
+  look.leaf_shape = resolve_leaf_shape(params.leaves.shape, params.name, params.leaves.crossed);
+  look.bark = resolve_bark_pattern(params.bark, params.name);
+  look.season = params.leaves.season;
+  look.leaf_aspect = params.leaves.aspect;
+  look.crossed_leaves = params.leaves.crossed;
+  return look;
+}
 
 Vec3 Lighting::sun_direction() const {
   const float az = glm::radians(sun_azimuth_deg), el = glm::radians(std::clamp(sun_elevation_deg, 1.0f, 90.0f));
@@ -129,9 +142,16 @@ struct TextureBuffer {
   }
 };
 
+// The GL textures of one species look (several species may share them).
+struct LookTextures {
+  GLuint bark = 0, bark_normal = 0, bark_base = 0, bark_base_normal = 0;
+  GLuint leaf = 0, leaf_normal = 0;
+  Vec3 leaf_mean{1.0f};
+};
+
 struct Species {
   Tree tree;
-  GLuint bark_vao = 0, bark_vbo = 0, bark_parent_vbo = 0, bark_ebo = 0;
+  GLuint bark_vao = 0, bark_vbo = 0, bark_parent_vbo = 0, bark_ebo = 0, bark_sky_vbo = 0;
   GLsizei bark_index_count = 0;
   GLuint leaf_vao = 0, leaf_vbo = 0, leaf_ebo = 0;
   GLsizei leaf_index_count = 0;
@@ -142,8 +162,9 @@ struct Species {
   std::vector<size_t> trees;  // ids of its trees
   Bounds rest_bounds;
   bool instances_dirty = true;
-  Vec3 leaf_multiplier{1.0f};  // species leaf colour / texture colour
-  Vec3 bark_multiplier{1.0f};  // species bark colour / texture colour
+  size_t textures = 0;         // index into Impl::looks
+  Vec3 leaf_scale{1.0f};       // leaf colour per unit of the per-leaf colour (1 / texture mean)
+  float base_height = 0.0f;    // birch: height of the fissured base (m); 0 = none
 };
 
 struct TreeInstance {
@@ -178,19 +199,66 @@ void attrib_instance(GLuint vbo, GLuint divisor) {
   glVertexAttribDivisor(7, divisor);
 }
 
-GLuint upload_texture(const Image& img, bool repeat) {
+// Share of texels whose alpha, scaled by `scale`, reaches the cut-off 0.5.
+double alpha_coverage(const std::vector<uint8_t>& px, double scale) {
+  size_t n = 0, total = px.size() / 4;
+  for (size_t i = 3; i < px.size(); i += 4) n += static_cast<double>(px[i]) * scale >= 127.5;
+  return total ? static_cast<double>(n) / static_cast<double>(total) : 0.0;
+}
+
+// Uploads an image with its mipmaps. With `cutout` (alpha-tested leaves) the mipmaps are made
+// on the CPU with their alpha rescaled so that each level covers as much as the full image
+// (Castano 2010, "Computing Alpha Mipmaps"): box-filtered alpha of thin needles and serrate
+// margins would otherwise fall below the cut-off, and distant leaves would vanish.
+GLuint upload_texture(const Image& img, bool repeat, bool cutout = false) {
   GLuint t = 0;
   glGenTextures(1, &t);
   glBindTexture(GL_TEXTURE_2D, t);
   // Our images run top to bottom; GL's v = 0 is the first row uploaded, so flip while
   // uploading: v = 0 is then the image's bottom row (the leaf's stalk).
+  TREESWAY_CHECK(img.channels == 3 || img.channels == 4, "texture channels " + std::to_string(img.channels));
   std::vector<uint8_t> flipped(img.pixels.size());
-  const size_t row = static_cast<size_t>(img.width) * 4;
+  const size_t row = static_cast<size_t>(img.width) * static_cast<size_t>(img.channels);
   for (int y = 0; y < img.height; ++y)
     std::memcpy(&flipped[static_cast<size_t>(y) * row], img.at(0, img.height - 1 - y), row);
   glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
-  glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA8, img.width, img.height, 0, GL_RGBA, GL_UNSIGNED_BYTE, flipped.data());
-  glGenerateMipmap(GL_TEXTURE_2D);
+  const GLint internal = img.channels == 4 ? GL_RGBA8 : GL_RGB8;
+  const GLenum format = img.channels == 4 ? GL_RGBA : GL_RGB;
+  glTexImage2D(GL_TEXTURE_2D, 0, internal, img.width, img.height, 0, format, GL_UNSIGNED_BYTE, flipped.data());
+  if (cutout && img.channels == 4) {
+    const double want = alpha_coverage(flipped, 1.0);
+    std::vector<uint8_t> level = flipped;
+    int w = img.width, h = img.height;
+    for (int l = 1; w > 1 || h > 1; ++l) {
+      const int nw = std::max(1, w / 2), nh = std::max(1, h / 2);
+      std::vector<uint8_t> next(static_cast<size_t>(nw) * nh * 4);
+      for (int y = 0; y < nh; ++y)
+        for (int x = 0; x < nw; ++x)
+          for (int c = 0; c < 4; ++c) {
+            int sum = 0;
+            for (int k = 0; k < 4; ++k) {
+              const int sx = std::min(w - 1, 2 * x + (k & 1)), sy = std::min(h - 1, 2 * y + (k >> 1));
+              sum += level[(static_cast<size_t>(sy) * w + sx) * 4 + c];
+            }
+            next[(static_cast<size_t>(y) * nw + x) * 4 + c] = static_cast<uint8_t>((sum + 2) / 4);
+          }
+      // The alpha scale that restores the coverage, by bisection (coverage grows with it).
+      double lo = 1.0, hi = 8.0;
+      if (alpha_coverage(next, 1.0) < want) {
+        for (int it = 0; it < 12; ++it) {
+          const double mid = 0.5 * (lo + hi);
+          (alpha_coverage(next, mid) < want ? lo : hi) = mid;
+        }
+        for (size_t i = 3; i < next.size(); i += 4) next[i] = static_cast<uint8_t>(std::min(255.0, next[i] * hi + 0.5));
+      }
+      glTexImage2D(GL_TEXTURE_2D, l, GL_RGBA8, nw, nh, 0, GL_RGBA, GL_UNSIGNED_BYTE, next.data());
+      level.swap(next);
+      w = nw;
+      h = nh;
+    }
+  } else {
+    glGenerateMipmap(GL_TEXTURE_2D);
+  }
   glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR_MIPMAP_LINEAR);
   glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
   const GLint wrap = repeat ? GL_REPEAT : GL_CLAMP_TO_EDGE;
@@ -219,8 +287,10 @@ struct Renderer::Impl {
   RenderStats stats;
 
   Program bark, leaf, bark_depth, leaf_depth, ground, sky, lines;
-  GLuint bark_tex = 0, leaf_tex = 0;
-  Vec3 bark_mean{0.3f};  // mean colour of the bark texture, to tint it to a species' bark colour
+  std::vector<LookTextures> looks;
+  std::map<std::string, size_t> look_of;  // texture key -> index into looks
+  GLuint user_leaf_tex = 0, flat_normal_tex = 0;
+  size_t look_textures(const SpeciesLook& look);
   GLuint msaa_fbo = 0, msaa_color = 0, msaa_depth = 0;
   GLuint resolve_fbo = 0, resolve_color = 0;
   GLuint shadow_fbo = 0, shadow_tex = 0;
@@ -243,6 +313,35 @@ struct Renderer::Impl {
                   const DrawOptions& draw);
   void bind_common(Program& p, const Mat4& view_proj, const Mat4& light_vp, const Vec3& eye, bool shadows);
 };
+
+// The textures of a look, generated (io/textures.h) and uploaded once per distinct look.
+size_t Renderer::Impl::look_textures(const SpeciesLook& look) {
+  const uint64_t seed = options.texture_seed;
+  char key[160];
+  std::snprintf(key, sizeof key, "%d %d %.4f %.4f %.4f %.4f", static_cast<int>(look.leaf_shape), static_cast<int>(look.bark),
+                static_cast<double>(look.leaf_aspect), static_cast<double>(look.bark_color.x), static_cast<double>(look.bark_color.y),
+                static_cast<double>(look.bark_color.z));
+  auto it = look_of.find(key);
+  if (it != look_of.end()) return it->second;
+  LookTextures t;
+  const int size = options.texture_size;
+  const BarkTextures bark = make_bark_textures(look.bark, look.bark_color, size, seed);
+  t.bark = upload_texture(bark.albedo, true);
+  t.bark_normal = upload_texture(bark.normal, true);
+  if (!bark.base_albedo.empty()) {
+    t.bark_base = upload_texture(bark.base_albedo, true);
+    t.bark_base_normal = upload_texture(bark.base_normal, true);
+  }
+  if (!options.leaf_texture) {
+    const LeafTextures leaf = make_leaf_textures(look.leaf_shape, std::clamp(look.leaf_aspect, 0.01f, 4.0f), size, seed);
+    t.leaf = upload_texture(leaf.albedo, false, true);
+    t.leaf_normal = upload_texture(leaf.normal, false);
+    t.leaf_mean = leaf.mean;
+  }
+  looks.push_back(t);
+  look_of.emplace(key, looks.size() - 1);
+  return looks.size() - 1;
+}
 
 void Renderer::Impl::create_targets() {
   const int w = options.width, h = options.height;
@@ -304,15 +403,11 @@ Renderer::Renderer(const RendererOptions& options) : impl_(std::make_unique<Impl
   m.sky = Program(glsl::kSkyVertex, glsl::kSkyFragment, "sky");
   m.lines = Program(glsl::kLineVertex, glsl::kLineFragment, "lines");
 
-  const Image bark_img = make_bark_texture(256, mix_seed(options.texture_seed, 2));
-  Vec3 sum(0.0f);
-  for (size_t i = 0; i < bark_img.pixels.size(); i += 4)
-    sum += Vec3(bark_img.pixels[i], bark_img.pixels[i + 1], bark_img.pixels[i + 2]) / 255.0f;
-  m.bark_mean = sum / static_cast<float>(bark_img.pixels.size() / 4);
-  m.bark_tex = upload_texture(bark_img, true);
-  m.leaf_tex = upload_texture(options.leaf_texture ? *options.leaf_texture
-                                                   : make_leaf_texture(256, mix_seed(options.texture_seed, 1)),
-                              false);
+  require_range(options.texture_size, 16, 4096, "texture size", {}, "pixels");
+  if (m.options.leaf_texture) m.user_leaf_tex = upload_texture(*m.options.leaf_texture, false, true);
+  Image flat(2, 2, 4);
+  for (size_t i = 0; i < flat.pixels.size(); i += 4) flat.pixels[i] = flat.pixels[i + 1] = 128, flat.pixels[i + 2] = flat.pixels[i + 3] = 255;
+  m.flat_normal_tex = upload_texture(flat, true);
   m.frames_tb.create();
   m.flutter_tb.create();
   m.create_targets();
@@ -352,8 +447,13 @@ Renderer::~Renderer() {
   m.flutter_tb.destroy();
   if (m.shadow_fbo) glDeleteFramebuffers(1, &m.shadow_fbo);
   if (m.shadow_tex) glDeleteTextures(1, &m.shadow_tex);
-  glDeleteTextures(1, &m.bark_tex);
-  glDeleteTextures(1, &m.leaf_tex);
+  for (const LookTextures& t : m.looks) {
+    const GLuint ids[] = {t.bark, t.bark_normal, t.bark_base, t.bark_base_normal, t.leaf, t.leaf_normal};
+    for (GLuint id : ids)
+      if (id) glDeleteTextures(1, &id);
+  }
+  if (m.user_leaf_tex) glDeleteTextures(1, &m.user_leaf_tex);
+  glDeleteTextures(1, &m.flat_normal_tex);
   glDeleteVertexArrays(1, &m.empty_vao);
   glDeleteVertexArrays(1, &m.ground_vao);
   glDeleteBuffers(1, &m.ground_vbo);
@@ -388,8 +488,17 @@ size_t Renderer::add_species(const Tree& tree, const Mesh& bark, const Mesh& lea
   sp.tree = tree;
   sp.segment_count = sk.size();
   sp.leaf_count = tree.leaves.count();
-  sp.bark_multiplier = glm::clamp(look.bark_color / glm::max(m.bark_mean, Vec3(0.01f)), Vec3(0.0f), Vec3(8.0f));
-  sp.leaf_multiplier = m.options.leaf_texture ? Vec3(1.0f) : glm::clamp(look.leaf_color / kLeafTextureColor, Vec3(0.0f), Vec3(4.0f));
+  sp.textures = m.look_textures(look);
+  // A user's leaf texture keeps its colours: the per-leaf colours then vary it relatively.
+  sp.leaf_scale = m.options.leaf_texture ? 1.0f / glm::max(look.leaf_color, Vec3(0.02f))
+                                         : 1.0f / glm::max(m.looks[sp.textures].leaf_mean, Vec3(0.05f));
+  // The light inside the crown, from the rest geometry (tree/appearance.h).
+  const CrownLight crown(tree, look.leaf_aspect, leaf_card_fill(look.leaf_shape), look.crossed_leaves);
+  if (look.bark == BarkPattern::birch) {
+    float top = 0.0f;
+    for (size_t i = 0; i < sk.size(); ++i) top = std::max(top, sk.tip(i).z);
+    sp.base_height = bark_base_height_m(top);
+  }
 
   // Rest bounds: segment ends and leaf stalks, widened by the largest leaf.
   Bounds b{Vec3(1e30f), Vec3(-1e30f)};
@@ -420,6 +529,13 @@ size_t Renderer::add_species(const Tree& tree, const Mesh& bark, const Mesh& lea
   glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(parents.size() * sizeof(int32_t)), parents.data(), GL_STATIC_DRAW);
   glEnableVertexAttribArray(5);
   glVertexAttribIPointer(5, 1, GL_INT, sizeof(int32_t), nullptr);
+  std::vector<float> sky(bark.vertices.size());
+  for (size_t i = 0; i < sky.size(); ++i) sky[i] = crown.visibility(bark.vertices[i].position);
+  glGenBuffers(1, &sp.bark_sky_vbo);
+  glBindBuffer(GL_ARRAY_BUFFER, sp.bark_sky_vbo);
+  glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(sky.size() * sizeof(float)), sky.data(), GL_STATIC_DRAW);
+  glEnableVertexAttribArray(8);
+  glVertexAttribPointer(8, 1, GL_FLOAT, GL_FALSE, sizeof(float), nullptr);
   attrib_instance(sp.instance_vbo, 1);
   glGenBuffers(1, &sp.bark_ebo);
   glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, sp.bark_ebo);
@@ -444,16 +560,19 @@ size_t Renderer::add_species(const Tree& tree, const Mesh& bark, const Mesh& lea
                  leaf_model.indices.data(), GL_STATIC_DRAW);
     sp.leaf_index_count = static_cast<GLsizei>(leaf_model.indices.size());
     // Rest frame of each leaf in the tree's frame: T(rest base) R(rest rot) T(position) R(rotation).
-    std::vector<Vec4> data(sp.leaf_count * 4);
+    const std::vector<float> leaf_sky = crown.leaf_visibility(tree, look.leaf_aspect);
+    const std::vector<Vec3> leaf_color = leaf_colors(tree, leaf_sky, look.leaf_color, look.leaf_shape, look.season);
+    std::vector<Vec4> data(sp.leaf_count * 5);
     for (size_t i = 0; i < sp.leaf_count; ++i) {
       const auto s = static_cast<size_t>(tree.leaves.segment[i]);
       const Mat4 rest = glm::translate(Mat4(1.0f), sk.base[s]) * glm::mat4_cast(sk.rotation[s]) *
                         glm::translate(Mat4(1.0f), tree.leaves.position[i]) * glm::mat4_cast(tree.leaves.rotation[i]);
       const Mat4 t = glm::transpose(rest);
-      data[4 * i] = t[0];
-      data[4 * i + 1] = t[1];
-      data[4 * i + 2] = t[2];
-      data[4 * i + 3] = Vec4(tree.leaves.size[i], tree.leaves.tint[i], static_cast<float>(s), tree.leaves.phase[i]);
+      data[5 * i] = t[0];
+      data[5 * i + 1] = t[1];
+      data[5 * i + 2] = t[2];
+      data[5 * i + 3] = Vec4(tree.leaves.size[i], leaf_sky[i], static_cast<float>(s), tree.leaves.phase[i]);
+      data[5 * i + 4] = Vec4(leaf_color[i], 0.0f);
     }
     sp.leaf_data.create();
     sp.leaf_data.upload(data);
@@ -502,8 +621,8 @@ void Renderer::clear() {
   for (auto& sp : m.species) {
     GLuint vaos[] = {sp.bark_vao, sp.leaf_vao, sp.line_vao};
     glDeleteVertexArrays(3, vaos);
-    GLuint bufs[] = {sp.bark_vbo, sp.bark_parent_vbo, sp.bark_ebo, sp.leaf_vbo, sp.leaf_ebo, sp.line_vbo, sp.instance_vbo};
-    glDeleteBuffers(7, bufs);
+    GLuint bufs[] = {sp.bark_vbo, sp.bark_parent_vbo, sp.bark_ebo, sp.bark_sky_vbo, sp.leaf_vbo, sp.leaf_ebo, sp.line_vbo, sp.instance_vbo};
+    glDeleteBuffers(8, bufs);
     sp.leaf_data.destroy();
   }
   m.species.clear();
@@ -617,6 +736,11 @@ void Renderer::Impl::bind_common(Program& p, const Mat4& view_proj, const Mat4& 
   p.set("u_shadow", 4);
   p.set("u_bark", 0);
   p.set("u_leaf", 0);
+  p.set("u_bark_normal", 5);
+  p.set("u_leaf_normal", 5);
+  p.set("u_bark_base", 6);
+  p.set("u_bark_base_normal", 7);
+  p.set("u_specular", lighting.specular);
   p.set("u_use_shadow", shadows ? 1 : 0);
   const float s = static_cast<float>(std::max(options.shadow_map_size, 1));
   p.set("u_shadow_texel", Vec2(1.0f / s));
@@ -639,12 +763,19 @@ void Renderer::Impl::draw_trees(Program& bark_prog, Program& leaf_prog, const Ma
   if (draw.bark) {
     bark_prog.use();
     bark_prog.set("u_flat", draw.wireframe ? 1 : 0);
-    glActiveTexture(GL_TEXTURE0);
-    glBindTexture(GL_TEXTURE_2D, bark_tex);
     glEnable(GL_CULL_FACE);
     for (auto& sp : species) {
       if (sp.trees.empty() || sp.bark_index_count == 0) continue;
-      bark_prog.set("u_bark_multiplier", sp.bark_multiplier);
+      const LookTextures& tx = looks[sp.textures];
+      glActiveTexture(GL_TEXTURE0);
+      glBindTexture(GL_TEXTURE_2D, tx.bark);
+      glActiveTexture(GL_TEXTURE5);
+      glBindTexture(GL_TEXTURE_2D, tx.bark_normal);
+      glActiveTexture(GL_TEXTURE6);
+      glBindTexture(GL_TEXTURE_2D, tx.bark_base ? tx.bark_base : tx.bark);
+      glActiveTexture(GL_TEXTURE7);
+      glBindTexture(GL_TEXTURE_2D, tx.bark_base_normal ? tx.bark_base_normal : tx.bark_normal);
+      bark_prog.set("u_base_height", sp.base_height);
       glBindVertexArray(sp.bark_vao);
       glDrawElementsInstanced(GL_TRIANGLES, sp.bark_index_count, GL_UNSIGNED_INT, nullptr, static_cast<GLsizei>(sp.trees.size()));
       ++stats.draw_calls;
@@ -657,13 +788,16 @@ void Renderer::Impl::draw_trees(Program& bark_prog, Program& leaf_prog, const Ma
     leaf_prog.set("u_has_flutter", any_flutter ? 1 : 0);
     leaf_prog.set("u_alpha_to_coverage", color && samples > 1 ? 1 : 0);
     leaf_prog.set("u_flat", draw.wireframe ? 1 : 0);
-    glActiveTexture(GL_TEXTURE0);
-    glBindTexture(GL_TEXTURE_2D, leaf_tex);
     if (color && samples > 1) glEnable(GL_SAMPLE_ALPHA_TO_COVERAGE);
     for (auto& sp : species) {
       if (sp.trees.empty() || sp.leaf_count == 0) continue;
+      const LookTextures& tx = looks[sp.textures];
+      glActiveTexture(GL_TEXTURE0);
+      glBindTexture(GL_TEXTURE_2D, user_leaf_tex ? user_leaf_tex : tx.leaf);
+      glActiveTexture(GL_TEXTURE5);
+      glBindTexture(GL_TEXTURE_2D, user_leaf_tex ? flat_normal_tex : tx.leaf_normal);
       leaf_prog.set("u_leaf_count", static_cast<int>(sp.leaf_count));
-      leaf_prog.set("u_leaf_multiplier", sp.leaf_multiplier);
+      leaf_prog.set("u_leaf_scale", sp.leaf_scale);
       glActiveTexture(GL_TEXTURE2);
       glBindTexture(GL_TEXTURE_BUFFER, sp.leaf_data.texture);
       glBindVertexArray(sp.leaf_vao);

@@ -14,9 +14,7 @@ void add_scene(Renderer& renderer, const Scene& scene, const BarkMeshOptions& ba
     auto it = species_of.find(&t);
     if (it == species_of.end()) {
       const auto& leaves = scene.desc().trees[i].params.leaves;
-      SpeciesLook look;
-      look.leaf_color = leaves.color;
-      look.bark_color = scene.desc().trees[i].params.bark_color;
+      const SpeciesLook look = species_look(scene.desc().trees[i].params);
       const size_t id = renderer.add_species(t, build_bark_mesh(t.skeleton, bark), build_leaf_model(leaves.aspect, leaves.crossed),
                                              look);
       it = species_of.emplace(&t, id).first;

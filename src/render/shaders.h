@@ -48,10 +48,19 @@ vec3 sky_light(vec3 n) {
   return u_ambient * mix(u_ground_color * 0.6, mix(u_sky_horizon, u_sky_zenith, 0.5), up);
 }
 
+// Distance haze (aerial perspective): the scene fades toward the horizon colour with
+// e-folding distance u_fog_distance, from a few metres off.
 vec3 apply_fog(vec3 c, vec3 world) {
   float d = length(world - u_eye);
-  float f = 1.0 - exp(-max(d - 0.3 * u_fog_distance, 0.0) / u_fog_distance);
+  float f = 1.0 - exp(-max(d - 0.02 * u_fog_distance, 0.0) / u_fog_distance);
   return mix(c, u_sky_horizon, clamp(f, 0.0, 1.0));
+}
+
+// A soft highlight (normalised Blinn-Phong) with Schlick's Fresnel for a dielectric (F0 = 4 %).
+float highlight(vec3 n, vec3 l, vec3 v, float shininess) {
+  vec3 h = normalize(l + v);
+  float f = 0.04 + 0.96 * pow(1.0 - max(dot(h, v), 0.0), 5.0);
+  return (shininess + 8.0) / 25.13 * pow(max(dot(n, h), 0.0), shininess) * f * max(dot(n, l), 0.0);
 }
 )";
 
@@ -63,6 +72,7 @@ layout(location = 3) in uint a_segment;
 layout(location = 4) in float a_weight;
 layout(location = 5) in int a_parent;
 layout(location = 6) in int a_frame_offset;  // per tree (instance)
+layout(location = 8) in float a_sky;         // crown sky visibility (CrownLight), 0..1
 uniform mat4 u_view_proj;
 uniform mat4 u_light_view_proj;
 uniform float u_normal_offset;
@@ -70,7 +80,11 @@ out vec3 v_world;
 out vec3 v_normal;
 out vec2 v_uv;
 out vec4 v_light_pos;
+out float v_sky;
+out float v_rest_z;
 void main() {
+  v_sky = a_sky;
+  v_rest_z = a_pos.z;
   int s = int(a_segment);
   int p = a_parent < 0 ? s : a_parent;
   // Linear blend of the segment's and its parent's skinning matrices: near a joint the
@@ -91,31 +105,48 @@ in vec3 v_world;
 in vec3 v_normal;
 in vec2 v_uv;
 in vec4 v_light_pos;
-uniform sampler2D u_bark;
-uniform float u_bump;
+in float v_sky;
+in float v_rest_z;
+uniform sampler2D u_bark;         // albedo
+uniform sampler2D u_bark_normal;  // tangent-space normal map
+uniform sampler2D u_bark_base;         // birch: the fissured base (albedo)
+uniform sampler2D u_bark_base_normal;
+uniform float u_base_height;      // > 0: blend the base textures in below this height (m)
+uniform float u_specular;
 uniform int u_flat;
-uniform vec3 u_bark_multiplier;
 out vec4 o_color;
-// Bump mapping without tangents (Mikkelsen 2010, "Bump Mapping Unparametrized Surfaces on
-// the GPU"): the height's screen-space gradient tilts the normal.
-vec3 perturb_normal(vec3 p, vec3 n, float h) {
-  vec3 dpdx = dFdx(p), dpdy = dFdy(p);
-  float dhdx = dFdx(h), dhdy = dFdy(h);
-  vec3 r1 = cross(dpdy, n), r2 = cross(n, dpdx);
-  float det = dot(dpdx, r1);
-  vec3 grad = sign(det) * (dhdx * r1 + dhdy * r2);
-  return normalize(abs(det) * n - grad);
+// Tangent frame from screen-space derivatives (Schueler 2013, "Followup: Normal Mapping
+// Without Precomputed Tangents"): no tangents need to be stored; +x along +u, +y along +v.
+mat3 cotangent_frame(vec3 n, vec3 p, vec2 uv) {
+  vec3 dp1 = dFdx(p), dp2 = dFdy(p);
+  vec2 duv1 = dFdx(uv), duv2 = dFdy(uv);
+  vec3 dp2perp = cross(dp2, n), dp1perp = cross(n, dp1);
+  vec3 t = dp2perp * duv1.x + dp1perp * duv2.x;
+  vec3 b = dp2perp * duv1.y + dp1perp * duv2.y;
+  float invmax = inversesqrt(max(max(dot(t, t), dot(b, b)), 1e-20));
+  return mat3(t * invmax, b * invmax, n);
 }
+
 void main() {
   if (u_flat == 1) { o_color = vec4(0.1, 0.1, 0.1, 1.0); return; }
-  vec4 t = texture(u_bark, v_uv);
-  vec3 n = normalize(v_normal);
-  if (!gl_FrontFacing) n = -n;
-  n = perturb_normal(v_world, n, t.a * u_bump);
+  vec3 albedo = texture(u_bark, v_uv).rgb;
+  vec3 tn = texture(u_bark_normal, v_uv).xyz * 2.0 - 1.0;
+  if (u_base_height > 0.0) {
+    // A ragged line where the old bark gives way to the white.
+    float edge = u_base_height * (0.75 + 0.5 * fract(sin(floor(v_uv.x * 7.0) * 12.9898) * 43758.5453));
+    float b = 1.0 - smoothstep(0.6 * edge, edge, v_rest_z);
+    albedo = mix(albedo, texture(u_bark_base, v_uv).rgb, b);
+    tn = normalize(mix(tn, texture(u_bark_base_normal, v_uv).xyz * 2.0 - 1.0, b));
+  }
+  vec3 n0 = normalize(v_normal);
+  if (!gl_FrontFacing) n0 = -n0;
+  vec3 n = normalize(cotangent_frame(n0, v_world, v_uv) * tn);
   float vis = sun_visibility(v_light_pos);
   float ndl = max(dot(n, u_sun_dir), 0.0);
-  vec3 albedo = min(t.rgb * u_bark_multiplier, vec3(1.0));
-  vec3 c = albedo * (u_sun_color * ndl * vis + sky_light(n));
+  vec3 view = normalize(u_eye - v_world);
+  float ao = 0.25 + 0.75 * v_sky;  // sky light reaching into the crown
+  vec3 c = albedo * (u_sun_color * ndl * vis + sky_light(n) * ao);
+  c += u_sun_color * (0.2 * u_specular * highlight(n, u_sun_dir, view, 8.0) * vis);
   o_color = vec4(apply_fog(c, v_world), 1.0);
 }
 )";
@@ -126,7 +157,7 @@ layout(location = 1) in vec3 a_normal;
 layout(location = 2) in vec2 a_uv;
 layout(location = 6) in int a_frame_offset;    // per tree: advances every u_leaf_count instances
 layout(location = 7) in int a_flutter_offset;
-uniform samplerBuffer u_leaves;   // per leaf of the species: 3 texels rest frame, 1 texel (size, tint, segment, phase)
+uniform samplerBuffer u_leaves;   // per leaf of the species: 3 texels rest frame, (size, sky, segment, phase), (rgb colour, 0)
 uniform samplerBuffer u_flutter;  // per leaf of every tree: flutter quaternion (x, y, z, w)
 uniform int u_leaf_count;
 uniform int u_has_flutter;
@@ -137,7 +168,10 @@ out vec3 v_world;
 out vec3 v_normal;
 out vec2 v_uv;
 out vec4 v_light_pos;
-out float v_tint;
+out vec3 v_color;
+out float v_sky;
+out vec3 v_tangent;
+out vec3 v_bitangent;
 mat3 quat_matrix(vec4 q) {
   float x = q.x, y = q.y, z = q.z, w = q.w;
   return mat3(1.0 - 2.0 * (y * y + z * z), 2.0 * (x * y + w * z), 2.0 * (x * z - w * y),
@@ -146,10 +180,12 @@ mat3 quat_matrix(vec4 q) {
 }
 void main() {
   int leaf = gl_InstanceID % u_leaf_count;
-  vec4 r0 = texelFetch(u_leaves, 4 * leaf);
-  vec4 r1 = texelFetch(u_leaves, 4 * leaf + 1);
-  vec4 r2 = texelFetch(u_leaves, 4 * leaf + 2);
-  vec4 info = texelFetch(u_leaves, 4 * leaf + 3);
+  vec4 r0 = texelFetch(u_leaves, 5 * leaf);
+  vec4 r1 = texelFetch(u_leaves, 5 * leaf + 1);
+  vec4 r2 = texelFetch(u_leaves, 5 * leaf + 2);
+  vec4 info = texelFetch(u_leaves, 5 * leaf + 3);
+  v_color = texelFetch(u_leaves, 5 * leaf + 4).rgb;
+  v_sky = info.y;
   mat4 rest = transpose(mat4(r0, r1, r2, vec4(0.0, 0.0, 0.0, 1.0)));
   // leaf_world_matrix of sim/pose.h: skin(segment) * rest leaf frame * flutter * size.
   mat4 m = frame_matrix(a_frame_offset + int(info.z)) * rest;
@@ -157,8 +193,10 @@ void main() {
   vec4 world = m * vec4(f * (a_pos * info.x), 1.0);
   v_world = world.xyz;
   v_normal = normalize(mat3(m) * (f * a_normal));
+  // The card's frame: v runs along the blade (+y of the model), u across it (y x normal).
+  v_bitangent = normalize(mat3(m) * (f * vec3(0.0, 1.0, 0.0)));
+  v_tangent = normalize(mat3(m) * (f * cross(vec3(0.0, 1.0, 0.0), a_normal)));
   v_uv = a_uv;
-  v_tint = info.y;
   v_light_pos = u_light_view_proj * vec4(world.xyz + v_normal * u_normal_offset, 1.0);
   gl_Position = u_view_proj * world;
 }
@@ -169,12 +207,17 @@ in vec3 v_world;
 in vec3 v_normal;
 in vec2 v_uv;
 in vec4 v_light_pos;
-in float v_tint;
-uniform sampler2D u_leaf;
+in vec3 v_color;
+in float v_sky;
+in vec3 v_tangent;
+in vec3 v_bitangent;
+uniform sampler2D u_leaf;         // RGB detail, A outline
+uniform sampler2D u_leaf_normal;  // RGB normal, A share of light let through
 uniform int u_alpha_to_coverage;
 uniform float u_translucency;
+uniform float u_specular;
 uniform int u_flat;
-uniform vec3 u_leaf_multiplier;
+uniform vec3 u_leaf_scale;        // leaf colour per unit of v_color: 1 / the texture's mean
 out vec4 o_color;
 void main() {
   if (u_flat == 1) { o_color = vec4(0.1, 0.35, 0.1, 1.0); return; }  // wireframe: the whole card
@@ -189,19 +232,27 @@ void main() {
     if (a < 0.5) discard;
     a = 1.0;
   }
-  vec3 n = normalize(v_normal);
-  if (!gl_FrontFacing) n = -n;  // two-sided: each face lit as its own side
-  // Colour variation per leaf: positive tint toward yellow-green, negative toward deep green.
-  vec3 albedo = min(t.rgb * u_leaf_multiplier, vec3(1.0));
-  albedo = v_tint >= 0.0 ? mix(albedo, albedo * vec3(1.45, 1.25, 0.55), 0.5 * v_tint)
-                         : mix(albedo, albedo * vec3(0.65, 0.85, 0.75), -0.6 * v_tint);
+  vec4 tn = texture(u_leaf_normal, v_uv);
+  vec3 ng = normalize(v_normal);
+  vec3 tg = v_tangent, bt = v_bitangent;
+  bool front = gl_FrontFacing;
+  if (!front) { ng = -ng; tg = -tg; bt = -bt; }  // two-sided: the other face of the same thin sheet
+  vec3 n = normalize(mat3(tg, bt, ng) * (tn.xyz * 2.0 - 1.0));
+  // The leaf's colour (sun or shade leaf, autumn; leaf_colors) times the texture's detail;
+  // the underside paler.
+  vec3 albedo = min(t.rgb * v_color * u_leaf_scale, vec3(1.0));
+  if (!front) albedo = mix(albedo, vec3(dot(albedo, vec3(0.3, 0.5, 0.2))), 0.25) * 1.15;
   float vis = sun_visibility(v_light_pos);
-  float ndl = dot(n, u_sun_dir);
-  // Light through the blade: sunlight from behind the face, tinted by the chlorophyll.
-  vec3 through = u_translucency * max(-ndl, 0.0) * vec3(0.85, 1.0, 0.45);
-  // Light reaching a blade from behind has mostly crossed other leaves already; it is
-  // scattered, so the shadow map (which sees opaque cards) dims it only partly.
-  vec3 c = albedo * (u_sun_color * (max(ndl, 0.0) * vis + through * mix(0.4, 1.0, vis)) + sky_light(n));
+  float ndl = dot(ng, u_sun_dir);
+  float lit = max(dot(n, u_sun_dir), 0.0) * step(0.0, ndl);
+  // Light through the blade: sunlight from behind the face, tinted by the chlorophyll (the
+  // albedo again), less through the veins (tn.a). It has mostly crossed other leaves
+  // already and is scattered, so the shadow map (which sees opaque cards) dims it only partly.
+  vec3 through = u_translucency * tn.a * max(-ndl, 0.0) * (albedo * 1.6 + vec3(0.02, 0.03, 0.0));
+  float ao = 0.15 + 0.85 * v_sky;  // sky light reaching into the crown (CrownLight)
+  vec3 view = normalize(u_eye - v_world);
+  vec3 c = albedo * (u_sun_color * lit * vis + sky_light(n) * ao) + u_sun_color * through * mix(0.3, 1.0, vis) * ao;
+  c += u_sun_color * (u_specular * highlight(n, u_sun_dir, view, 24.0) * vis * step(0.0, ndl));
   o_color = vec4(apply_fog(c, v_world), clamp(a, 0.0, 1.0));
 }
 )";

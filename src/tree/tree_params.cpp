@@ -20,7 +20,7 @@ Vec2 whole_range(config::Table& t, const std::string& key, Vec2 fallback, int lo
   return v;
 }
 
-void read_trunk(config::Table& t, ifs::TrunkParams& p, Vec3& bark_color) {
+void read_trunk(config::Table& t, ifs::TrunkParams& p, Vec3& bark_color, BarkPattern& bark) {
   p.length = float(t.number("length", p.length, 0.01, 200.0, "m"));
   p.length_variation = float(t.number("length_variation", p.length_variation, 0.0, 0.9));
   p.radius = float(t.number("radius", p.radius, 0.0005, 10.0, "m"));
@@ -32,6 +32,7 @@ void read_trunk(config::Table& t, ifs::TrunkParams& p, Vec3& bark_color) {
   p.wobble_deg = t.range("wobble", p.wobble_deg, 0.0, 45.0, "deg");
   p.phototropism = float(t.number("phototropism", p.phototropism, -90.0, 90.0, "deg/m"));
   bark_color = t.vec3("bark_color", bark_color, 0.0, 1.0);
+  bark = parse_bark_pattern(t.choice("bark", to_string(bark), {"auto", "furrowed", "plated", "birch", "ridged", "scaly", "smooth"}));
   t.finish();
 }
 
@@ -93,6 +94,9 @@ void read_leaves(config::Table& t, LeafParams& l) {
   l.twist_variation_deg = float(t.number("twist_variation", l.twist_variation_deg, 0.0, 180.0, "deg"));
   l.tint_variation = float(t.number("tint_variation", l.tint_variation, 0.0, 1.0));
   l.color = t.vec3("color", l.color, 0.0, 1.0);
+  l.shape = parse_leaf_shape(
+      t.choice("shape", to_string(l.shape), {"auto", "ovate", "lobed", "palmate", "lanceolate", "needles", "long_needles"}));
+  l.season = parse_leaf_season(t.choice("season", to_string(l.season), {"summer", "autumn"}));
   t.finish();
 }
 
@@ -117,7 +121,7 @@ TreeParams parse_tree_params(const std::string& text, const std::string& source_
                   : pattern == "dichotomous" ? ifs::Pattern::dichotomous
                                              : ifs::Pattern::monopodial;
   p.ifs.depth = root.integer("depth", p.ifs.depth, 0, 8);
-  if (auto t = root.table("trunk")) read_trunk(*t, p.ifs.trunk, p.bark_color);
+  if (auto t = root.table("trunk")) read_trunk(*t, p.ifs.trunk, p.bark_color, p.bark);
   p.ifs.apex.where = root.where("apex");
   if (auto t = root.table("apex")) read_apex(*t, p.ifs.apex);
   auto maps = root.tables("maps");

@@ -265,17 +265,31 @@ TEST(Render, UnreadableLeafTextureIsAClearInputError) {
   std::filesystem::remove(bad);
 }
 
-TEST(Render, ProceduralTexturesAreDeterministicAndShaped) {
-  const Image a = render::make_leaf_texture(64, 3), b = render::make_leaf_texture(64, 3);
+TEST(Render, SpeciesLooksGetTheirOwnTextures) {
+  // Two species with different leaf shapes and bark render differently; the same look twice
+  // renders the same (textures are deterministic per seed).
+  context().make_current();
+  auto frame = [](LeafShape shape, BarkPattern bark, uint64_t seed) {
+    render::RendererOptions o;
+    o.width = 160;
+    o.height = 120;
+    o.texture_size = 64;
+    o.texture_seed = seed;
+    render::Renderer r(o);
+    const TreeParams p = load_preset("maple");
+    const Tree tree = generate_tree(p, 1);
+    render::SpeciesLook look = render::species_look(p);
+    look.leaf_shape = shape;
+    look.bark = bark;
+    r.add_species(tree, build_bark_mesh(tree.skeleton, {}), build_leaf_model(p.leaves.aspect, p.leaves.crossed), look);
+    r.add_tree(0, Mat4(1.0f));
+    r.render(render::make_camera(render::CameraParams{}, r.bounds(), 0.0, 160.0f / 120.0f));
+    return r.read_pixels();
+  };
+  const Image a = frame(LeafShape::palmate, BarkPattern::smooth, 1), b = frame(LeafShape::palmate, BarkPattern::smooth, 1);
   EXPECT_EQ(a.pixels, b.pixels);
-  // Transparent corners (outside the blade), opaque centre.
-  EXPECT_EQ(a.at(0, 0)[3], 0);
-  EXPECT_EQ(a.at(63, 0)[3], 0);
-  EXPECT_EQ(a.at(32, 28)[3], 255);
-  const Image bark = render::make_bark_texture(64, 3);
-  int lo = 255, hi = 0;
-  for (size_t i = 3; i < bark.pixels.size(); i += 4) lo = std::min<int>(lo, bark.pixels[i]), hi = std::max<int>(hi, bark.pixels[i]);
-  EXPECT_GT(hi - lo, 100) << "bark height map needs relief for the bump effect";
+  const Image c = frame(LeafShape::lanceolate, BarkPattern::plated, 1);
+  EXPECT_NE(a.pixels, c.pixels);
 }
 
 // The whole chain with a real species: Scene (tree + wind + solver) -> renderer.

@@ -25,6 +25,7 @@
 #include "treesway/core/progress.h"
 #include "treesway/sim/pose.h"
 #include "treesway/tree/mesh.h"
+#include "treesway/tree/appearance.h"
 #include "treesway/tree/skeleton.h"
 
 namespace treesway {
@@ -79,7 +80,10 @@ struct GltfTreeInput {
   float leaf_aspect = 0.5f;    ///< blade width / length of the leaf model
   bool crossed_leaves = false; ///< two crossed quads per leaf instead of one
   Vec3 bark_color{0.35f, 0.27f, 0.20f};  ///< linear RGB, the bark material's baseColorFactor
-  Vec3 leaf_color{0.22f, 0.45f, 0.12f};  ///< linear RGB, the leaf material's baseColorFactor
+  Vec3 leaf_color{0.22f, 0.45f, 0.12f};  ///< linear RGB, the mean leaf colour (leaf_colors, as COLOR_0)
+  LeafShape leaf_shape = LeafShape::ovate;     ///< leaf texture (appearance.h; automatic is drawn ovate)
+  BarkPattern bark = BarkPattern::furrowed;    ///< bark texture
+  LeafSeason season = LeafSeason::summer;      ///< leaf colours
 };
 
 /// What was written.
@@ -146,11 +150,5 @@ class GltfWriter {
 /// when `progress` returns false (no file is left behind).
 GltfExportStats export_scene_gltf(const SceneDesc& scene, const std::filesystem::path& path,
                                   const GltfExportOptions& options, const ProgressFn& progress = {});
-
-/// The procedural textures embedded in the file, as PNG bytes (deterministic). Both are
-/// light and nearly neutral detail maps: the species colour comes from the materials'
-/// baseColorFactor, so one pair of textures serves every species.
-std::string gltf_bark_texture_png(int size = 256);
-std::string gltf_leaf_texture_png(int size = 256);
 
 }  // namespace treesway

@@ -1,31 +1,14 @@
-// 8-bit images for textures, screenshots and frames. Rows run top to bottom (as in PNG).
+// The renderer's images are the library's GL-free ones (core/image.h); these names stay for
+// code written against treesway::render.
 #pragma once
 
-#include <cstdint>
-#include <filesystem>
-#include <string>
-#include <vector>
+#include "treesway/core/image.h"
 
 namespace treesway::render {
 
-struct Image {
-  int width = 0, height = 0;
-  int channels = 4;              ///< 3 (RGB) or 4 (RGBA)
-  std::vector<uint8_t> pixels;   ///< width * height * channels bytes, rows top to bottom
-
-  Image() = default;
-  Image(int w, int h, int c) : width(w), height(h), channels(c), pixels(static_cast<size_t>(w) * h * c, 0) {}
-  uint8_t* at(int x, int y) { return &pixels[(static_cast<size_t>(y) * width + x) * channels]; }
-  const uint8_t* at(int x, int y) const { return &pixels[(static_cast<size_t>(y) * width + x) * channels]; }
-  bool empty() const { return pixels.empty(); }
-};
-
-/// Reads a PNG (or JPEG/TGA/BMP, whatever stb_image reads) as RGBA. An unreadable, missing or
-/// malformed file is an InputError naming it and `what` ("--leaf-texture").
-Image load_image_rgba(const std::filesystem::path& path, const std::string& what);
-/// Writes a PNG atomically (temp file + rename). Throws RuntimeError naming the path.
-void write_png(const std::filesystem::path& path, const Image& image);
-/// PNG bytes in memory.
-std::string encode_png(const Image& image);
+using treesway::encode_png;
+using treesway::Image;
+using treesway::load_image_rgba;
+using treesway::write_png;
 
 }  // namespace treesway::render

@@ -22,7 +22,9 @@
 #include "treesway/render/image.h"
 #include "treesway/sim/pose.h"
 #include "treesway/tree/mesh.h"
+#include "treesway/tree/appearance.h"
 #include "treesway/tree/skeleton.h"
+#include "treesway/tree/tree_params.h"
 
 namespace treesway::render {
 
@@ -32,6 +34,7 @@ struct RendererOptions {
   int shadow_map_size = 2048;      ///< pixels per side; 0 turns shadows off
   std::optional<Image> leaf_texture;  ///< RGBA, alpha = outline; procedural when empty
   uint64_t texture_seed = 1;       ///< seed of the procedural leaf and bark textures
+  int texture_size = 512;          ///< pixels per side of the procedural textures (power of two, 16..4096)
 };
 
 /// Sun, sky and ground. Directions in degrees; colours linear RGB in [0, 1].
@@ -46,7 +49,8 @@ struct Lighting {
   float ambient = 0.45f;            ///< sky light strength
   float translucency = 0.55f;       ///< share of sunlight that passes through a leaf
   float bump_m = 0.012f;            ///< bark relief depth used for the bump effect
-  float fog_distance_m = 250.0f;    ///< ground fades into the horizon colour
+  float fog_distance_m = 250.0f;    ///< distance haze: e-folding distance (m) of the fade into the horizon colour
+  float specular = 0.25f;           ///< strength of the leaves' soft highlight (bark: a fifth of it)
   Vec3 sun_direction() const;       ///< unit vector toward the sun
 };
 
@@ -56,16 +60,22 @@ struct DrawOptions {
   bool skeleton = false;   ///< segment axes drawn over everything
 };
 
-/// How a species looks beyond its geometry.
+/// How a species looks beyond its geometry (tree/appearance.h, io/textures.h).
 struct SpeciesLook {
-  /// Mean leaf colour (TreeParams::leaves.color); tints the procedural leaf texture, whose own
-  /// mean is kLeafTextureColor. A user's leaf texture is used as is.
+  /// Mean leaf colour (TreeParams::leaves.color): each leaf gets leaf_colors of it (sun and
+  /// shade leaves, autumn), times the procedural leaf texture's detail. A user's leaf texture
+  /// keeps its own colours, varied per leaf by the same relative amounts.
   Vec3 leaf_color{0.17f, 0.40f, 0.09f};
-  /// Mean bark colour (TreeParams::bark_color); tints the procedural bark texture.
+  /// Mean bark colour (TreeParams::bark_color): the procedural bark texture's colour.
   Vec3 bark_color{0.35f, 0.27f, 0.20f};
+  LeafShape leaf_shape = LeafShape::ovate;   ///< resolved (automatic is drawn ovate)
+  BarkPattern bark = BarkPattern::furrowed;  ///< resolved
+  LeafSeason season = LeafSeason::summer;
+  float leaf_aspect = 0.6f;                  ///< LeafParams::aspect (the texture's outline follows it)
+  bool crossed_leaves = false;               ///< LeafParams::crossed (for the crown's density)
 };
-/// The mean colour of the procedural leaf texture (textures.h).
-inline constexpr Vec3 kLeafTextureColor{0.17f, 0.40f, 0.09f};
+/// SpeciesLook of a tree description (shape and bark resolved from its name when automatic).
+SpeciesLook species_look(const TreeParams& params);
 
 struct RenderStats {
   size_t draw_calls = 0;   ///< glDraw* calls in the last frame, shadow pass included

@@ -10,6 +10,7 @@
 
 #include "treesway/core/limits.h"
 #include "treesway/ifs/ifs.h"
+#include "treesway/tree/appearance.h"
 #include "treesway/tree/skeleton.h"
 #include "treesway/tree/wood.h"
 
@@ -35,6 +36,8 @@ struct LeafParams {
   /// shoot axis), so it weighs several times a broad leaf's blade. 0: use the scene's
   /// [sim] leaf_areal_density. Allowed [0, 5]. The beam solver adds it to the mass matrix.
   float areal_density = 0.0f;
+  LeafShape shape = LeafShape::automatic;     ///< leaf texture (`leaves.shape`, appearance.h)
+  LeafSeason season = LeafSeason::summer;     ///< leaf colours (`leaves.season`)
 };
 
 struct TreeParams {
@@ -44,6 +47,7 @@ struct TreeParams {
   ifs::IfsParams ifs;       ///< pattern, depth, trunk, apex, branch maps
   LeafParams leaves;
   Vec3 bark_color{0.35f, 0.27f, 0.20f};  ///< linear RGB 0..1
+  BarkPattern bark = BarkPattern::automatic;  ///< bark texture (`trunk.bark`, appearance.h)
 };
 
 struct PresetInfo {

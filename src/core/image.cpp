@@ -1,4 +1,4 @@
-#include "treesway/render/image.h"
+#include "treesway/core/image.h"
 
 // stb is compiled once in the library (src/io/stb_impl.cpp); only its declarations here.
 #include <stb_image.h>
@@ -9,7 +9,7 @@
 #include "treesway/core/error.h"
 #include "treesway/io/atomic_file.h"
 
-namespace treesway::render {
+namespace treesway {
 
 Image load_image_rgba(const std::filesystem::path& path, const std::string& what) {
   std::error_code ec;
@@ -36,7 +36,7 @@ void append_bytes(void* context, void* data, int size) {
 }  // namespace
 
 std::string encode_png(const Image& image) {
-  TREESWAY_CHECK(image.width > 0 && image.height > 0 && (image.channels == 3 || image.channels == 4),
+  TREESWAY_CHECK(image.width > 0 && image.height > 0 && (image.channels == 1 || image.channels == 3 || image.channels == 4),
                  "bad image " + std::to_string(image.width) + "x" + std::to_string(image.height));
   std::string out;
   if (!stbi_write_png_to_func(append_bytes, &out, image.width, image.height, image.channels, image.pixels.data(),
@@ -47,4 +47,4 @@ std::string encode_png(const Image& image) {
 
 void write_png(const std::filesystem::path& path, const Image& image) { write_file_atomic(path, encode_png(image)); }
 
-}  // namespace treesway::render
+}  // namespace treesway

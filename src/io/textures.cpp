@@ -483,8 +483,9 @@ BarkSample bark_sample(BarkPattern pattern, const Vec3& base, float u, float v, 
       const float layers = fbm(u, v, 12, 8, 3, mix_seed(s, 3));
       const float terrace = std::floor(layers * 4.0f) / 4.0f;
       const float h = fissure * (0.55f + 0.35f * terrace + 0.1f * grain);
-      const Vec3 plate = base * (0.75f + 0.5f * c.id) * (0.9f + 0.2f * grain);
-      const Vec3 inner = base * Vec3(1.55f, 1.05f, 0.70f);
+      const Vec3 grey = glm::mix(base, Vec3(glm::dot(base, Vec3(0.3f, 0.5f, 0.2f))), 0.55f);
+      const Vec3 plate = grey * (0.8f + 0.45f * c.id) * (0.75f + 0.5f * grain);
+      const Vec3 inner = base * Vec3(1.35f, 1.0f, 0.8f) * (0.85f + 0.3f * grain);
       Vec3 col = glm::mix(plate, inner, 0.6f * smoothstep(0.45f, 0.6f, layers - terrace + 0.4f) * fissure);
       col = glm::mix(base * 0.25f, col, fissure);
       return {h, col, 0.9f};
@@ -550,15 +551,18 @@ BarkSample bark_sample(BarkPattern pattern, const Vec3& base, float u, float v, 
     case BarkPattern::furrowed: break;
   }
   // Furrowed (oak): deep furrows along the stem, wandering; the ridges between broken into
-  // rough blocks by cross cracks.
+  // rough, irregular blocks by wide cross breaks.
   const float warp = 1.4f * (fbm(u, v, 3, 2, 3, mix_seed(s, 1)) - 0.5f);
   const float fu = u * 12.0f + warp;
   const float r = tri(fu);
   const int ridge = static_cast<int>(std::floor(fu + 0.5f));
-  const float cv = v * 5.0f + hash01(s, wrap(ridge, 12), 5) + 0.3f * warp;
-  const float crack = smoothstep(0.06f, 0.0f, std::abs(cv - std::round(cv))) * smoothstep(0.4f, 0.8f, hash01(s, wrap(ridge, 12), wrap(static_cast<int>(std::round(cv)), 5)));
-  const float h = smoothstep(0.1f, 0.65f, r) * (1.0f - 0.7f * crack) * (0.8f + 0.2f * grain);
-  Vec3 col = glm::mix(base * 0.3f, base * (1.1f + 0.3f * (tone - 0.5f)), h) * (0.9f + 0.2f * grain);
+  const float cv = v * 4.0f + hash01(s, wrap(ridge, 12), 5) + 0.5f * warp;
+  const float gap = std::abs(cv - std::round(cv));
+  const float brk = smoothstep(0.16f, 0.04f, gap + 0.15f * (grain - 0.5f)) *
+                    smoothstep(0.35f, 0.7f, hash01(s, wrap(ridge, 12), wrap(static_cast<int>(std::round(cv)), 4)));
+  const float rough = fbm(u, v, 24, 12, 3, mix_seed(s, 2));
+  const float h = smoothstep(0.12f, 0.6f, r) * (1.0f - 0.55f * brk) * (0.7f + 0.3f * rough);
+  Vec3 col = glm::mix(base * 0.28f, base * (1.15f + 0.3f * (tone - 0.5f)), h) * (0.85f + 0.3f * grain);
   col = glm::mix(col, base * Vec3(1.05f, 1.15f, 1.0f), 0.3f * smoothstep(0.65f, 0.8f, tone) * h);  // grey-green lichen
   return {h, col, 0.95f};
 }
@@ -566,8 +570,8 @@ BarkSample bark_sample(BarkPattern pattern, const Vec3& base, float u, float v, 
 // Birch's old bark at the base: black, deeply fissured into thick, rough ridges with white
 // bark showing between.
 BarkSample birch_base_sample(const Vec3& base, float u, float v, uint64_t s) {
-  BarkSample b = bark_sample(BarkPattern::furrowed, Vec3(0.16f, 0.15f, 0.14f), u, v, mix_seed(s, 77));
-  const float white = smoothstep(0.55f, 0.7f, fbm(u, v, 5, 3, 3, mix_seed(s, 78))) * smoothstep(0.5f, 0.8f, b.height);
+  BarkSample b = bark_sample(BarkPattern::furrowed, Vec3(0.30f, 0.29f, 0.27f), u, v, mix_seed(s, 77));
+  const float white = smoothstep(0.45f, 0.6f, fbm(u, v, 6, 4, 3, mix_seed(s, 78))) * smoothstep(0.45f, 0.75f, b.height);
   b.color = glm::mix(b.color, base * 0.8f, white);
   return b;
 }

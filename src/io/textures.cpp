@@ -23,7 +23,12 @@ float hash01(uint64_t seed, int64_t a, int64_t b = 0) {
   return static_cast<float>(h >> 40) * (1.0f / 16777216.0f);
 }
 
-int wrap(int i, int period) { return ((i % period) + period) % period; }
+// i modulo period in [0, period); the callers stay within a period or two, so no division.
+int wrap(int i, int period) {
+  while (i < 0) i += period;
+  while (i >= period) i -= period;
+  return i;
+}
 
 float fade(float t) { return t * t * t * (t * (t * 6.0f - 15.0f) + 10.0f); }
 
@@ -260,6 +265,10 @@ class LeafShapeFn {
     const float theta = std::atan2(d.y, d.x);
     const float dirs[5] = {0.5f * kPiF, 0.5f * kPiF + 0.96f, 0.5f * kPiF - 0.96f, 0.5f * kPiF + 2.06f, 0.5f * kPiF - 2.06f};
     const float lens[5] = {1.0f, 0.92f, 0.92f, 0.58f, 0.58f};
+    if (r > 1.15f * radius + 0.03f) {  // beyond every lobe and tooth
+      s.dist = 1.15f * radius - r;
+      return;
+    }
     float edge = 0.36f * radius;  // the sinuses' depth
     float vein = 0.0f, secondary = 0.0f;
     for (int k = 0; k < 5; ++k) {
@@ -284,6 +293,7 @@ class LeafShapeFn {
       }
     }
     s.dist = edge - r;
+    if (s.dist < -0.03f) return;  // far outside the blade: no detail needed
     const Cell c = worley(x / aspect_ + 0.5f, y, 48, 48, seed_);
     const float tertiary = smoothstep(0.08f, 0.0f, c.f2 - c.f1) * 0.35f;
     s.vein = std::max({vein, 0.8f * secondary, tertiary});

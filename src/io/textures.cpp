@@ -176,7 +176,7 @@ class LeafShapeFn {
     }
     if (y > 0.005f && y < std::max(stalk_ + 0.08f, junction_) && stalk_d > s.dist) {
       s.dist = std::max(s.dist, std::min(stalk_d, y - 0.005f));
-      if (y < stalk_ + 0.01f) s.stalk = smoothstep(0.0f, 0.004f, stalk_d);
+      if (y < std::max(stalk_ + 0.01f, junction_ - 0.1f)) s.stalk = smoothstep(0.0f, 0.004f, stalk_d);
     }
     return s;
   }

@@ -396,6 +396,9 @@ class Memo {
   std::map<Key, Value> done_;
 };
 
+// Small textures are quick to make again (and the tests that compare two makings use them).
+constexpr int kMemoFrom = 128;
+
 LeafTextures make_leaf_textures_uncached(LeafShape shape, float aspect, int size, uint64_t seed);
 BarkTextures make_bark_textures_uncached(BarkPattern pattern, const Vec3& color, int size, uint64_t seed);
 
@@ -404,6 +407,7 @@ BarkTextures make_bark_textures_uncached(BarkPattern pattern, const Vec3& color,
 LeafTextures make_leaf_textures(LeafShape shape, float aspect, int size, uint64_t seed) {
   check_size(size, "leaf");
   require_range(aspect, 0.01, 4.0, "leaf aspect");
+  if (size <= kMemoFrom) return make_leaf_textures_uncached(shape, aspect, size, seed);
   static Memo<std::tuple<int, float, int, uint64_t>, LeafTextures> memo;
   return memo.get(std::make_tuple(static_cast<int>(shape), aspect, size, seed),
                   [&] { return make_leaf_textures_uncached(shape, aspect, size, seed); });
@@ -411,6 +415,7 @@ LeafTextures make_leaf_textures(LeafShape shape, float aspect, int size, uint64_
 
 BarkTextures make_bark_textures(BarkPattern pattern, const Vec3& color, int size, uint64_t seed) {
   check_size(size, "bark");
+  if (size <= kMemoFrom) return make_bark_textures_uncached(pattern, color, size, seed);
   static Memo<std::tuple<int, float, float, float, int, uint64_t>, BarkTextures> memo;
   return memo.get(std::make_tuple(static_cast<int>(pattern), color.x, color.y, color.z, size, seed),
                   [&] { return make_bark_textures_uncached(pattern, color, size, seed); });

@@ -1,8 +1,8 @@
 // The one procedural texture generator (GL-free): species leaves and bark as 8-bit images,
 // used by the renderer (uploaded as GL textures) and by the glTF and OBJ writers (embedded as
 // PNG). Deterministic: a pure function of its arguments (hash-based noise, the same bytes on
-// every machine and at any thread count); results are kept in a small process-wide memo, as
-// a renderer and an export of the same species ask for the same textures.
+// every machine and at any thread count); results above 128 px are kept in a small
+// process-wide memo, as a renderer and an export of the same species ask for the same ones.
 //
 // Orientation (all images): rows run top to bottom and the texture coordinate v runs from the
 // BOTTOM row (v = 0) to the top row (v = 1), as in OpenGL and OBJ. A leaf's stalk is at v = 0

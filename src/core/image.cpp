@@ -36,7 +36,7 @@ void append_bytes(void* context, void* data, int size) {
 }  // namespace
 
 std::string encode_png(const Image& image) {
-  TREESWAY_CHECK(image.width > 0 && image.height > 0 && (image.channels == 3 || image.channels == 4),
+  TREESWAY_CHECK(image.width > 0 && image.height > 0 && (image.channels == 1 || image.channels == 3 || image.channels == 4),
                  "bad image " + std::to_string(image.width) + "x" + std::to_string(image.height));
   std::string out;
   if (!stbi_write_png_to_func(append_bytes, &out, image.width, image.height, image.channels, image.pixels.data(),

@@ -1,4 +1,5 @@
-// 8-bit images for textures, screenshots and frames. Rows run top to bottom (as in PNG).
+// 8-bit images for textures, screenshots and frames, and their PNG encoding. GL-free: the
+// renderer uploads them, the glTF and OBJ writers embed them. Rows run top to bottom (as in PNG).
 #pragma once
 
 #include <cstdint>
@@ -10,7 +11,7 @@ namespace treesway {
 
 struct Image {
   int width = 0, height = 0;
-  int channels = 4;              ///< 3 (RGB) or 4 (RGBA)
+  int channels = 4;              ///< 1 (grey), 3 (RGB) or 4 (RGBA)
   std::vector<uint8_t> pixels;   ///< width * height * channels bytes, rows top to bottom
 
   Image() = default;
@@ -25,7 +26,7 @@ struct Image {
 Image load_image_rgba(const std::filesystem::path& path, const std::string& what);
 /// Writes a PNG atomically (temp file + rename). Throws RuntimeError naming the path.
 void write_png(const std::filesystem::path& path, const Image& image);
-/// PNG bytes in memory.
+/// PNG bytes in memory (deterministic: the same image gives the same bytes).
 std::string encode_png(const Image& image);
 
 }  // namespace treesway

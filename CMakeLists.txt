@@ -15,14 +15,21 @@ option(TREESWAY_BUILD_RENDER "Build the OpenGL renderer, the viewer and the rend
 option(TREESWAY_BUILD_TESTS "Build the tests" ON)
 option(TREESWAY_BUILD_BENCH "Build the Google Benchmark programs" ON)
 option(TREESWAY_FUZZ "Build the libFuzzer targets (needs clang)" OFF)
+option(TREESWAY_BUILD_WEB_TOOLS "Build treesway_web_hash, the native side of the browser tests (web/)" ON)
+if(EMSCRIPTEN)
+  # The browser build (docs/web.md): the library and web/'s module only.
+  include(cmake/emscripten.cmake)
+endif()
 
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
 
-find_package(glm REQUIRED)
-find_package(PkgConfig REQUIRED)
-find_package(tomlplusplus REQUIRED)
-find_package(Threads REQUIRED)
+if(NOT EMSCRIPTEN)
+  find_package(glm REQUIRED)
+  find_package(PkgConfig REQUIRED)
+  find_package(tomlplusplus REQUIRED)
+  find_package(Threads REQUIRED)
+endif()
 
 add_library(treesway_warnings INTERFACE)
 target_compile_options(treesway_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wconversion
@@ -90,6 +97,11 @@ if(TREESWAY_BUILD_RENDER)
                         $<BUILD_INTERFACE:treesway_warnings>)
 endif()
 
+if(EMSCRIPTEN)
+  include(cmake/web.cmake)
+  return()  # no command-line program, install, tests or benchmarks in the browser build
+endif()
+
 # ---- the command-line program (and the viewer) ----
 file(GLOB TREESWAY_APP_SOURCES CONFIGURE_DEPENDS app/*.cpp)
 add_executable(treesway_cli ${TREESWAY_APP_SOURCES})
@@ -127,6 +139,9 @@ write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/treeswayConfigVersi
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/treeswayConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/treeswayConfigVersion.cmake
         DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/treesway)
 
+if(TREESWAY_BUILD_WEB_TOOLS)
+  include(cmake/web.cmake)
+endif()
 if(TREESWAY_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)

@@ -5,6 +5,8 @@
 
 #include <algorithm>
 #include <charconv>
+#include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <memory>
 
@@ -18,8 +20,19 @@ namespace {
 // iostreams and locale independent, so a German locale cannot turn 0.5 into 0,5.
 void put(std::string& s, float v) {
   char buf[32];
+#if defined(__cpp_lib_to_chars)
   const auto r = std::to_chars(buf, buf + sizeof buf, v);
   s.append(buf, r.ptr);
+#else
+  // libc++ before LLVM 16 (Emscripten's, for the web build) has no floating-point to_chars:
+  // the shortest %g form that reads back as the same float.
+  int n = 0;
+  for (int digits = 6; digits <= 9; ++digits) {
+    n = std::snprintf(buf, sizeof buf, "%.*g", digits, double(v));
+    if (std::strtof(buf, nullptr) == v) break;
+  }
+  s.append(buf, size_t(n));
+#endif
 }
 void put(std::string& s, uint64_t v) {
   char buf[24];

@@ -13,7 +13,7 @@ if(EMSCRIPTEN)
       _tsw_sim_step _tsw_sim_time _tsw_sim_dt _tsw_segment_count _tsw_leaf_count _tsw_pose_pack _tsw_pose_texels
       _tsw_leaf_flutter _tsw_rest_texels _tsw_bark_vertices _tsw_bark_vertex_count _tsw_bark_indices
       _tsw_bark_index_count _tsw_leaf_instances _tsw_leaf_model _tsw_leaf_model_count _tsw_tree_info
-      _tsw_series _tsw_series_length _tsw_pose_hash _tsw_export_glb _tsw_export_obj _tsw_bytes _tsw_bytes_size
+      _tsw_series _tsw_series_length _tsw_pose_hash _tsw_export_glb _tsw_export_obj
       _tsw_trunk_tip _tsw_beaufort_speed)
   list(JOIN _ts_exports "," _ts_exports_csv)
   target_link_options(treesway_web PRIVATE

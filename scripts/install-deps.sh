@@ -13,6 +13,7 @@ packages=(
   libgtest-dev libgmock-dev googletest libbenchmark-dev
   ffmpeg xvfb xauth imagemagick librsvg2-bin
   clang libclang-rt-14-dev
+  emscripten chromium
 )
 want_clients=0
 for arg in "$@"; do
@@ -42,5 +43,11 @@ here="$(cd "$(dirname "$0")/.." && pwd)"
 if command -v npm >/dev/null 2>&1 && [ ! -d "$here/tools/gltf-check/node_modules/gltf-validator" ]; then
   (cd "$here/tools/gltf-check" 2>/dev/null && npm install --silent --no-audit --no-fund) || \
     echo "install-deps.sh: npm clients not installed (glTF client tests will be skipped)" >&2
+fi
+# The page's packages (three.js, and puppeteer-core + pngjs for its test) in web/node_modules;
+# puppeteer drives Debian's chromium, it never downloads a browser.
+if command -v npm >/dev/null 2>&1 && [ ! -f "$here/web/node_modules/puppeteer-core/package.json" ]; then
+  (cd "$here/web" && PUPPETEER_SKIP_DOWNLOAD=1 npm install --silent --no-audit --no-fund) || \
+    echo "install-deps.sh: web/ npm packages not installed (the browser test will be skipped)" >&2
 fi
 echo "install-deps.sh: dependencies ready"

@@ -2,6 +2,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "treesway/core/det_math.h"
 #include "treesway/ifs/ifs.h"
 #include "treesway/tree/skeleton.h"
 
@@ -27,7 +28,7 @@ struct PendingBranch {
 // (TrunkParams::taper_shape). shape = 1 keeps the linear cone formula bit for bit.
 float taper_at(float taper, float shape, float t) {
   if (shape == 1.0f) return 1.0f - taper * t;
-  return (1.0f - taper) + taper * std::pow(std::max(0.0f, 1.0f - t), shape);
+  return (1.0f - taper) + taper * dm::pow(std::max(0.0f, 1.0f - t), shape);
 }
 
 float lerp_level(Vec2 v, int level, int depth) {
@@ -47,8 +48,8 @@ Quat bend_toward(const Quat& q, Vec3 target, float amount) {
   const Vec3 c = glm::cross(axis, target);
   const float s = glm::length(c);
   if (s < 1e-6f) return q;
-  const float full = std::atan2(s, glm::dot(axis, target));
-  return glm::normalize(glm::angleAxis(std::min(amount, full), c / s) * q);
+  const float full = dm::atan2(s, glm::dot(axis, target));
+  return glm::normalize(angle_axis(std::min(amount, full), c / s) * q);
 }
 
 }  // namespace
@@ -132,7 +133,7 @@ void grow_skeleton(const IfsParams& p, uint64_t seed, const Limits& limits, Skel
         }
         if (wobble != 0.0f) {
           const float a = rng.uniform() * 2.0f * kPiF;
-          q = glm::normalize(q * glm::angleAxis(wobble * rng.symmetric(), Vec3(std::cos(a), std::sin(a), 0.0f)));
+          q = glm::normalize(q * angle_axis(wobble * rng.symmetric(), Vec3(dm::cos(a), dm::sin(a), 0.0f)));
         }
       }
       if (terminal) continue;
@@ -224,8 +225,8 @@ std::vector<Vec3> chaos_game(const IfsParams& p, uint64_t seed, const ChaosOptio
     if (options.surface) {
       const float a = rng.uniform() * 2.0f * kPiF;
       const float r = radius * taper_at(lerp_level(p.trunk.taper, k, p.depth), lerp_level(p.trunk.taper_shape, k, p.depth), z);
-      local.x = r * std::cos(a);
-      local.y = r * std::sin(a);
+      local.x = r * dm::cos(a);
+      local.y = r * dm::sin(a);
     }
     pts[n] = origin + q * local;
     if (level_of_point) (*level_of_point)[n] = static_cast<uint8_t>(k);

@@ -1,4 +1,5 @@
 // IFS maps: singular values, map counts, the contraction check, sampling one branch's maps.
+#include "treesway/core/det_math.h"
 #include "treesway/ifs/ifs.h"
 
 #include <algorithm>
@@ -191,9 +192,9 @@ void validate(const IfsParams& p) {
 }
 
 Quat MapInstance::rotation() const {
-  const Quat rz = glm::angleAxis(azimuth_rad, Vec3(0, 0, 1));
-  const Quat rx = glm::angleAxis(angle_rad, Vec3(1, 0, 0));
-  const Quat rr = glm::angleAxis(roll_rad, Vec3(0, 0, 1));
+  const Quat rz = angle_axis(azimuth_rad, Vec3(0, 0, 1));
+  const Quat rx = angle_axis(angle_rad, Vec3(1, 0, 0));
+  const Quat rr = angle_axis(roll_rad, Vec3(0, 0, 1));
   return rz * rx * rr;
 }
 

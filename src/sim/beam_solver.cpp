@@ -20,6 +20,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "treesway/core/det_math.h"
 #include "treesway/core/error.h"
 #include "treesway/core/parallel.h"
 
@@ -83,10 +84,10 @@ ModeStep mode_step(double w, double z, double dt) {
   // x(t+h) - x_s = Phi(h) (x(t) - x_s), x_s = (f / w^2, 0): the exact solution of the damped
   // oscillator for a force held constant over the step (zero-order hold).
   ModeStep m{};
-  const double e = std::exp(-z * w * dt);
+  const double e = dm::exp(-z * w * dt);
   double a11, a12, a21, a22;
   if (z < 1.0 - 1e-6) {
-    const double wd = w * std::sqrt(1.0 - z * z), c = std::cos(wd * dt), s = std::sin(wd * dt);
+    const double wd = w * std::sqrt(1.0 - z * z), c = dm::cos(wd * dt), s = dm::sin(wd * dt);
     a11 = e * (c + z * w / wd * s);
     a12 = e * s / wd;
     a21 = -e * w * w / wd * s;
@@ -315,7 +316,7 @@ BeamModel::BeamModel(const Tree& tree, const WoodParams& wood, const SimParams& 
           y0 = (j == 0) == (a11 <= a22) ? 1.0 : 0.0;
           y1 = 1.0 - y0;
         }
-        const double yn = std::hypot(y0, y1);
+        const double yn = dm::hypot(y0, y1);
         y0 /= yn, y1 /= yn;
         const double c1 = y1 / l22, c0 = (y0 - l21 * c1) / l11;
         // Sign: positive tip deflection.

@@ -19,6 +19,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "treesway/core/det_math.h"
 #include "treesway/core/error.h"
 
 namespace treesway::sim {
@@ -116,12 +117,12 @@ void PaperSolver::step(double t, double dt, const WindSampler& wind) {
       // then correct once (one fixed-point pass; see physics.md).
       const float F = F1[k] + F2;
       float d = F * s.compliance * s.inv_len;
-      theta_new[k] = std::asin(std::clamp(d, -maxs, maxs));
+      theta_new[k] = dm::asin(std::clamp(d, -maxs, maxs));
       const float W = (theta_new[k] - st.theta[k]) * inv_dt;
       const float F3 = -kd * W * std::abs(W);
       const float Ft = F + F3;
       d = Ft * s.compliance * s.inv_len;
-      theta_new[k] = std::asin(std::clamp(d, -maxs, maxs));
+      theta_new[k] = dm::asin(std::clamp(d, -maxs, maxs));
       st.force[k] = Ft;
     }
     st.theta[0] = theta_new[0];

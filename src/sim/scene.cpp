@@ -4,6 +4,7 @@
 // a gust crosses the forest tree by tree. Trees are independent within a step, so a
 // parallel_for over trees (fixed blocks, no shared writes) is bit-identical at any thread
 // count; one big tree parallelises its leaves instead.
+#include "treesway/core/det_math.h"
 #include "treesway/sim/scene.h"
 
 #include <algorithm>
@@ -234,7 +235,7 @@ struct Scene::Impl {
       Instance in;
       in.tmpl = ti;
       in.position = td.position;
-      in.yaw = glm::angleAxis(static_cast<float>(radians(td.yaw_deg)), kUp);
+      in.yaw = angle_axis(static_cast<float>(radians(td.yaw_deg)), kUp);
       const Template& tp = templates[ti];
       if (tp.beam)
         in.solver = std::make_unique<sim::BeamSolver>(tp.beam, *tp.tree);

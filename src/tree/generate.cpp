@@ -2,6 +2,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "treesway/core/det_math.h"
 #include "treesway/core/rng.h"
 #include "treesway/tree/tree_params.h"
 
@@ -72,13 +73,13 @@ void grow_leaves(const LeafParams& l, uint64_t seed, const Limits& limits, Tree&
       const float f = std::clamp(ts - float(seg), 0.0f, 1.0f);
       const float r = sk.radius_base[s] + (sk.radius_tip[s] - sk.radius_base[s]) * f;
       azimuth += l.phyllotaxis_deg * kDeg;
-      const Vec3 radial(std::cos(azimuth), std::sin(azimuth), 0.0f);
+      const Vec3 radial(dm::cos(azimuth), dm::sin(azimuth), 0.0f);
       const Vec3 tangent(-radial.y, radial.x, 0.0f);
       const float alpha = std::clamp(l.angle_deg + l.angle_variation_deg * rng.symmetric(), 0.0f, 180.0f) * kDeg;
-      const Vec3 blade = std::sin(alpha) * radial + std::cos(alpha) * Vec3(0.0f, 0.0f, 1.0f);
+      const Vec3 blade = dm::sin(alpha) * radial + dm::cos(alpha) * Vec3(0.0f, 0.0f, 1.0f);
       // Leaf frame columns: width (x) along the tangent, blade (y), face normal (z) = x cross y.
       const Mat3 m(tangent, blade, glm::cross(tangent, blade));
-      const Quat twist = glm::angleAxis(l.twist_variation_deg * kDeg * rng.symmetric(), Vec3(0.0f, 1.0f, 0.0f));
+      const Quat twist = angle_axis(l.twist_variation_deg * kDeg * rng.symmetric(), Vec3(0.0f, 1.0f, 0.0f));
       lv.segment[n] = int32_t(s);
       lv.position[n] = r * radial + Vec3(0.0f, 0.0f, f * sk.length[s]);
       lv.rotation[n] = glm::normalize(glm::quat_cast(m) * twist);

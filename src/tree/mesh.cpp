@@ -1,4 +1,5 @@
 // Bark tubes and leaf cards in the rest pose, every vertex tagged with its segment.
+#include "treesway/core/det_math.h"
 #include "treesway/tree/mesh.h"
 
 #include <algorithm>
@@ -55,8 +56,8 @@ void build_bark_mesh(const Skeleton& sk, const BarkMeshOptions& options, MeshVer
     sin_t.resize(size_t(n) + 1);
     for (int k = 0; k <= n; ++k) {
       const float a = 2.0f * kPiF * float(k) / float(n);
-      cos_t[size_t(k)] = std::cos(a);
-      sin_t[size_t(k)] = std::sin(a);
+      cos_t[size_t(k)] = dm::cos(a);
+      sin_t[size_t(k)] = dm::sin(a);
     }
     const int rings = ring_count(br);
     const auto first_vertex = static_cast<uint32_t>(v);

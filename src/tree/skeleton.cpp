@@ -1,3 +1,4 @@
+#include "treesway/core/det_math.h"
 #include "treesway/tree/skeleton.h"
 
 #include <algorithm>
@@ -41,7 +42,7 @@ double segment_bend_rad(const Skeleton& rest, const Pose& pose, size_t i) {
   const Quat d = glm::conjugate(rest_rel) * pose_rel;
   // |w| / |q| rather than w: the chained rotations are unit only to rounding.
   const double w = std::min(1.0, std::abs(double(d.w)) / std::max(1e-12, double(glm::length(d))));
-  return 2.0 * std::acos(w);
+  return 2.0 * dm::acos(w);
 }
 
 Mat4 segment_skin_matrix(const Skeleton& rest, const Pose& pose, size_t i) {

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 
+#include "treesway/core/det_math.h"
 #include "treesway/core/error.h"
 
 namespace treesway {
@@ -56,7 +57,7 @@ void check_combination(const WindParams& w, At at) {
   if (w.loop_period > 0) {
     // A loop makes each octave periodic with a whole number of lattice cells per period;
     // that number must fit the integer lattice (2^30 cells).
-    const double finest = std::pow(w.lacunarity, w.octaves - 1);
+    const double finest = dm::pow(w.lacunarity, w.octaves - 1);
     const double cells = std::max(finest / w.gust_length * w.mean_speed, finest * w.paper_noise_frequency) *
                          w.loop_period;
     if (cells > 1073741824.0)
@@ -82,7 +83,7 @@ void check_combination(const WindParams& w, At at) {
 }  // namespace
 
 double WindParams::effective_persistence() const {
-  return spectrum == WindSpectrum::Kolmogorov ? std::pow(lacunarity, -1.0 / 3.0) : persistence;
+  return spectrum == WindSpectrum::Kolmogorov ? dm::pow(lacunarity, -1.0 / 3.0) : persistence;
 }
 
 BeaufortRange beaufort_range(int b) {

@@ -52,6 +52,7 @@
 // the per-octave lattice offset -f_k U t wrapped in double, the wander yaw, the paper
 // speed) and eval() (the per-point part), so they give identical results and the batch does
 // the time part once.
+#include "treesway/core/det_math.h"
 #include "treesway/wind/wind_field.h"
 
 #include <cmath>
@@ -118,10 +119,10 @@ void WindField::build() {
   const double U = w.mean_speed;
   const double g = w.effective_persistence(), lac = w.lacunarity;
   octaves_ = w.octaves;
-  dir_x_ = std::cos(radians(w.direction_deg));
-  dir_y_ = std::sin(radians(w.direction_deg));
+  dir_x_ = dm::cos(radians(w.direction_deg));
+  dir_y_ = dm::sin(radians(w.direction_deg));
   advect_ = U;
-  log_denominator_ = std::log(w.reference_height / w.roughness_length);
+  log_denominator_ = dm::log(w.reference_height / w.roughness_length);
 
   // Seeded lattice offsets: a different seed gives an unrelated wind, same permutation.
   Pcg32 rng(mix_seed(seed_, 0x77696e64 /* "wind" */));
@@ -236,7 +237,7 @@ double WindField::paper_speed(double t) const {
     n += o.amp * v;
   }
   n /= paper_norm_;
-  const double v = w.mean_speed + w.paper_amplitude * std::sin(paper_omega_ * t + w.paper_phase) +
+  const double v = w.mean_speed + w.paper_amplitude * dm::sin(paper_omega_ * t + w.paper_phase) +
                    w.paper_noise_scale * n;
   return std::max(0.0, v);
 }
@@ -277,15 +278,15 @@ double WindField::direction_deg(double t) const {
 double WindField::mean_speed(double z) const {
   if (params_.mode == WindMode::Paper || params_.profile == WindProfile::Uniform) return params_.mean_speed;
   if (z <= params_.roughness_length) return 0.0;
-  return params_.mean_speed * std::log(z / params_.roughness_length) / log_denominator_;
+  return params_.mean_speed * dm::log(z / params_.roughness_length) / log_denominator_;
 }
 
 void WindField::time_terms(double t, TimeTerms& tt) const {
   const double tw = wrap_time(t, params_.loop_period);
   tt.t = t;
   const double yaw = radians(direction_deg(tw));
-  tt.cos_yaw = std::cos(yaw);
-  tt.sin_yaw = std::sin(yaw);
+  tt.cos_yaw = dm::cos(yaw);
+  tt.sin_yaw = dm::sin(yaw);
   if (params_.mode == WindMode::Paper) {
     tt.paper_v = paper_speed(tw);
     return;

@@ -8,6 +8,8 @@
 #include <glm/gtc/quaternion.hpp>
 #include <glm/gtx/quaternion.hpp>
 
+#include "treesway/core/det_math.h"
+
 namespace treesway {
 
 using Vec2 = glm::vec2;
@@ -31,8 +33,14 @@ inline constexpr Vec3 kUp{0.0f, 0.0f, 1.0f};
 inline Quat quat_from_rotation_vector(Vec3 r) {
   const float angle = glm::length(r);
   if (angle < 1e-8f) return glm::normalize(Quat(1.0f, 0.5f * r.x, 0.5f * r.y, 0.5f * r.z));
-  const float s = std::sin(0.5f * angle) / angle;
-  return Quat(std::cos(0.5f * angle), r.x * s, r.y * s, r.z * s);
+  const float s = dm::sin(0.5f * angle) / angle;
+  return Quat(dm::cos(0.5f * angle), r.x * s, r.y * s, r.z * s);
+}
+
+/// Rotation by `angle` radians about the unit `axis`: glm::angleAxis with the same bits on
+/// every platform (core/det_math.h).
+inline Quat angle_axis(float angle, Vec3 axis) {
+  return Quat(dm::cos(0.5f * angle), axis * dm::sin(0.5f * angle));
 }
 
 }  // namespace treesway

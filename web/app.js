@@ -9,9 +9,12 @@ const DT = 1 / 60;            // s per solver step: the page steps in real time 
 const MAX_STEPS_PER_FRAME = 15; // a slow frame catches up at most 0.25 s; beyond that the sim slows
 const TEX_W = 2048;            // TSW_TEXTURE_WIDTH: 2 texels per segment, 1024 segments a row
 const PLOT_SECONDS = 20;
+const SERIES_MAX = 216000;     // TSW_SERIES_MAX: samples the module keeps from t = 0
 const $ = (id) => document.getElementById(id);
 
+const moduleStart = performance.now();
 const M = await createTreeswayModule();
+const moduleReady = performance.now();  // the .wasm fetched, compiled, instantiated
 
 // ---- the C API, with strings through the module's heap ----
 function withString(s, fn) {
@@ -387,7 +390,7 @@ const clock = { last: performance.now(), acc: 0 };
 const perf = { frames: 0, steps: 0, stepMs: 0, frameMs: 0, workMs: 0, windowStart: performance.now(), stepsPerSec: 0,
                fps: 0, stepMsAvg: 0, frameMsAvg: 0, workMsAvg: 0, lastPlot: 0 };
 const api = {
-  ready: false, readyMs: null, frames: 0, steps: 0, error: null, sky: SKY.toArray(),
+  ready: false, readyMs: null, timing: { moduleStart, moduleReady }, frames: 0, steps: 0, error: null, sky: SKY.toArray(),
   stats: () => ({ stepsPerSec: perf.stepsPerSec, fps: perf.fps, stepMs: perf.stepMsAvg, frameMs: perf.frameMsAvg,
                   workMs: perf.workMsAvg, segments: live?.ns, leaves: live?.nl, buildMs: live?.buildMs,
                   kernels: M.UTF8ToString(M._tsw_kernel_isa()), statsLine: $('stats').textContent }),
@@ -443,10 +446,16 @@ function frame(now) {
       perf.stepMs += performance.now() - s0;
       perf.steps += n;
       api.steps += n;
-      const tip = f64(M._tsw_trunk_tip(live.sim), 5);
-      plots.wind.push([tip[0], tip[1]]);
-      plots.tip.push([tip[0], tip[2]]);
-      while (plots.wind.length && plots.wind[0][0] < tip[0] - PLOT_SECONDS) { plots.wind.shift(); plots.tip.shift(); }
+      // Every step's sample (the series the module keeps), or the latest once it is full.
+      const len = M._tsw_series_length(live.sim);
+      const rows = len < SERIES_MAX ? f64(M._tsw_series(live.sim) + 40 * (len - Math.min(n, len)), 5 * Math.min(n, len))
+                                : f64(M._tsw_trunk_tip(live.sim), 5);
+      for (let k = 0; k < rows.length; k += 5) {
+        plots.wind.push([rows[k], rows[k + 1]]);
+        plots.tip.push([rows[k], rows[k + 2]]);
+      }
+      const tEnd = rows[rows.length - 5];
+      while (plots.wind.length && plots.wind[0][0] < tEnd - PLOT_SECONDS) { plots.wind.shift(); plots.tip.shift(); }
       // The pose texture and the flutter attribute read the module's memory in place.
       live.pose.image.data = f32(M._tsw_pose_pack(live.sim), live.texels * 4);
       live.pose.needsUpdate = true;
@@ -465,6 +474,7 @@ function frame(now) {
   if (live && !api.ready && api.steps > 0) {
     api.ready = true;
     api.readyMs = performance.now();
+    api.timing.firstFrameMs = performance.now() - w0;  // step + upload + shader compile + draw
   }
   if (live && now - perf.lastPlot > 100) {  // plots at most 10 times a second
     perf.lastPlot = now;
@@ -499,4 +509,5 @@ window.addEventListener('resize', () => {
 });
 
 rebuild();
+api.timing.treeBuilt = performance.now();
 requestAnimationFrame(frame);

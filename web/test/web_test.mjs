@@ -87,6 +87,9 @@ try {
   await page.waitForFunction(() => window.treesway?.ready === true, { timeout: 60000 });
   const readyWall = Date.now() - t0;
   const readyMs = await page.evaluate(() => window.treesway.readyMs);
+  const tm = await page.evaluate(() => window.treesway.timing);
+  console.log(`  of which: module script starts ${tm.moduleStart.toFixed(0)} ms, wasm ready ${tm.moduleReady.toFixed(0)} ms, ` +
+              `tree grown and uploaded ${tm.treeBuilt.toFixed(0)} ms, first frame took ${tm.firstFrameMs.toFixed(0)} ms`);
   console.log(`page ready (first frame of the stepping tree): ${readyMs.toFixed(0)} ms after navigation start ` +
               `(${readyWall} ms wall from goto)`);
   const box = await page.evaluate(() => window.treesway.upperBox());
@@ -110,7 +113,7 @@ try {
   const a = await shot('web-1-spruce-t1.png');
   await sleep(1500);
   const b = await shot('web-2-spruce-t2.png');
-  const sky = px(a, W - 10, 30);
+  const sky = px(a, 345, 60);  // right of the panel, above the tree's box and the horizon
   const drawn = fraction(a, (p, x, y) => far(px(p, x, y), sky, 40));
   check(clip.x1 - clip.x0 > 20 && clip.y1 - clip.y0 > 20, `the tree's upper part is on screen (box ${JSON.stringify(clip)})`);
   check(drawn.f > 0.05, `tree drawn: ${(100 * drawn.f).toFixed(1)} % of the pixels in its upper box are not sky (need > 5 %)`);

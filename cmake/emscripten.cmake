@@ -30,4 +30,3 @@ add_link_options(-fwasm-exceptions)
 set(TREESWAY_BUILD_RENDER OFF CACHE BOOL "" FORCE)
 set(TREESWAY_BUILD_TESTS OFF CACHE BOOL "" FORCE)
 set(TREESWAY_BUILD_BENCH OFF CACHE BOOL "" FORCE)
-add_compile_options(-Wno-shorten-64-to-32)  # size_t is 32 bits in wasm32; file sizes there are far below 4 GiB

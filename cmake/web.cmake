@@ -5,6 +5,9 @@
 #  - Emscripten build: treesway_web.js + treesway_web.wasm, an ES module the page imports.
 set(_ts_web_api ${CMAKE_CURRENT_SOURCE_DIR}/web/api/treesway_c.cpp)
 if(EMSCRIPTEN)
+  # size_t is 32 bits in wasm32: std::filesystem::file_size (64 bits) into a size_t warns, and
+  # files there are far below 4 GiB. After -Wconversion, so it wins.
+  target_compile_options(treesway_warnings INTERFACE -Wno-shorten-64-to-32)
   add_executable(treesway_web ${_ts_web_api})
   target_link_libraries(treesway_web PRIVATE treesway treesway_warnings)
   target_include_directories(treesway_web PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)

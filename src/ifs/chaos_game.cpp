@@ -2,6 +2,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "treesway/core/det_math.h"
 #include "ifs/levels.h"
 #include "treesway/ifs/ifs.h"
 
@@ -71,8 +72,8 @@ std::vector<Vec3> chaos_game(const IfsParams& p, uint64_t seed, const ChaosOptio
     if (options.surface) {
       const float a = rng.uniform() * 2.0f * kPiF;
       const float r = radius * taper_at(lerp_level(p.trunk.taper, k, p.depth), lerp_level(p.trunk.taper_shape, k, p.depth), z);
-      local.x = r * std::cos(a);
-      local.y = r * std::sin(a);
+      local.x = r * dm::cos(a);
+      local.y = r * dm::sin(a);
     }
     pts[n] = origin + q * local;
     if (level_of_point) (*level_of_point)[n] = static_cast<uint8_t>(k);

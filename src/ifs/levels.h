@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "treesway/core/det_math.h"
 #include "treesway/core/math.h"
 
 namespace treesway::ifs {
@@ -13,7 +14,7 @@ namespace treesway::ifs {
 // (TrunkParams::taper_shape). shape = 1 keeps the linear cone formula bit for bit.
 inline float taper_at(float taper, float shape, float t) {
   if (shape == 1.0f) return 1.0f - taper * t;
-  return (1.0f - taper) + taper * std::pow(std::max(0.0f, 1.0f - t), shape);
+  return (1.0f - taper) + taper * dm::pow(std::max(0.0f, 1.0f - t), shape);
 }
 
 inline float lerp_level(Vec2 v, int level, int depth) {

@@ -1,4 +1,5 @@
 #include "treesway/sim/measure.h"
+#include "treesway/core/det_math.h"
 
 #include <algorithm>
 #include <cmath>
@@ -66,7 +67,7 @@ BendStats BendMeter::measure(const Pose& pose, double limit_rad, int threads) co
   // quaternions are copied into blocks of separate x, y, z, w arrays first, so the
   // arithmetic runs in SIMD lanes.
   const size_t n = parent_.size();
-  const double sl = limit_rad > 0.0 ? std::sin(0.5 * 0.999 * limit_rad) : 2.0;
+  const double sl = limit_rad > 0.0 ? dm::sin(0.5 * 0.999 * limit_rad) : 2.0;
   const float s2_limit = static_cast<float>(sl * sl);
   struct Part {
     float max_s2 = -1.0f, max_n2 = 1.0f;  // the largest s2 / n2 so far
@@ -128,7 +129,7 @@ BendStats BendMeter::measure(const Pose& pose, double limit_rad, int threads) co
     for (size_t l = 0; l < levels_; ++l) s.at_limit_by_level[l] += p.by_level[l];
   }
   for (size_t c : s.at_limit_by_level) s.at_limit += c;
-  s.max_rad = n ? 2.0 * std::asin(std::sqrt(std::clamp(max_s2, 0.0, 1.0))) : 0.0;
+  s.max_rad = n ? 2.0 * dm::asin(std::sqrt(std::clamp(max_s2, 0.0, 1.0))) : 0.0;
   return s;
 }
 

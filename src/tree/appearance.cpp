@@ -1,4 +1,5 @@
 #include "treesway/tree/appearance.h"
+#include "treesway/core/det_math.h"
 
 #include <algorithm>
 #include <array>
@@ -93,7 +94,7 @@ struct SkyDirections {
       const float z = 1.0f - (static_cast<float>(k) + 0.5f) / static_cast<float>(dir.size()) * 0.86f;
       const float r = std::sqrt(std::max(0.0f, 1.0f - z * z));
       const float phi = static_cast<float>(k) * 2.39996323f;  // golden angle
-      dir[k] = Vec3(r * std::cos(phi), r * std::sin(phi), z);
+      dir[k] = Vec3(r * dm::cos(phi), r * dm::sin(phi), z);
       weight[k] = z;
       sum += z;
     }
@@ -169,7 +170,7 @@ CrownLight::CrownLight(const Tree& tree, float leaf_aspect, float leaf_fill, boo
               if (c < 0) break;
               tau += g * density[static_cast<size_t>(c)] * cell_;
             }
-            v += sky.weight[k] * std::exp(-tau);
+            v += sky.weight[k] * dm::exp(-tau);
           }
           vis_[self] = v;
         }

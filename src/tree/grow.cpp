@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "ifs/levels.h"
+#include "treesway/core/det_math.h"
 #include "treesway/ifs/ifs.h"
 #include "treesway/tree/skeleton.h"
 
@@ -37,8 +38,8 @@ Quat bend_toward(const Quat& q, Vec3 target, float amount) {
   const Vec3 c = glm::cross(axis, target);
   const float s = glm::length(c);
   if (s < 1e-6f) return q;
-  const float full = std::atan2(s, glm::dot(axis, target));
-  return glm::normalize(glm::angleAxis(std::min(amount, full), c / s) * q);
+  const float full = dm::atan2(s, glm::dot(axis, target));
+  return glm::normalize(angle_axis(std::min(amount, full), c / s) * q);
 }
 
 }  // namespace
@@ -122,7 +123,7 @@ void grow_skeleton(const IfsParams& p, uint64_t seed, const Limits& limits, Skel
         }
         if (wobble != 0.0f) {
           const float a = rng.uniform() * 2.0f * kPiF;
-          q = glm::normalize(q * glm::angleAxis(wobble * rng.symmetric(), Vec3(std::cos(a), std::sin(a), 0.0f)));
+          q = glm::normalize(q * angle_axis(wobble * rng.symmetric(), Vec3(dm::cos(a), dm::sin(a), 0.0f)));
         }
       }
       if (terminal) continue;

@@ -1,4 +1,5 @@
 // Bark tubes and leaf cards in the rest pose, every vertex tagged with its segment.
+#include "treesway/core/det_math.h"
 #include "treesway/tree/mesh.h"
 
 #include <algorithm>
@@ -45,7 +46,7 @@ Roles classify(const Skeleton& sk) {
   Roles r;
   r.start.assign(nb, Start::root);
   r.leader.assign(nb, -1);
-  const float cos_max = std::cos(kMaxContinueAngleRad);
+  const float cos_max = dm::cos(kMaxContinueAngleRad);
   for (size_t c = 0; c < nb; ++c) {
     const Branch& br = sk.branches[c];
     if (br.parent_branch < 0 || br.parent_segment < 0) continue;
@@ -158,7 +159,7 @@ void plan_branch(const Skeleton& sk, const Roles& roles, const BarkMeshOptions& 
     if (start == Start::fork) {
       // A fork's base ring sinks into the parent by r tan(angle), so that the ring's upper rim
       // meets the parent's tip rim and no wedge opens between them.
-      const float c = std::clamp(glm::dot(sk.axis(ps), sk.axis(first)), std::cos(kMaxContinueAngleRad), 1.0f);
+      const float c = std::clamp(glm::dot(sk.axis(ps), sk.axis(first)), dm::cos(kMaxContinueAngleRad), 1.0f);
       sink = sk.radius_tip[ps] * std::sqrt(std::max(0.0f, 1.0f - c * c)) / c;
     }
   }
@@ -399,8 +400,8 @@ void build_bark_mesh(const Skeleton& sk, const BarkMeshOptions& options, MeshVer
     sin_t.resize(size_t(n) + 1);
     for (int k = 0; k <= n; ++k) {
       const float a = 2.0f * kPiF * float(k) / float(n);
-      cos_t[size_t(k)] = std::cos(a);
-      sin_t[size_t(k)] = std::sin(a);
+      cos_t[size_t(k)] = dm::cos(a);
+      sin_t[size_t(k)] = dm::sin(a);
     }
     cos_t[size_t(n)] = 1.0f;  // the seam vertex lands exactly on the first one
     sin_t[size_t(n)] = 0.0f;

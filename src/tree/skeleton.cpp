@@ -1,3 +1,4 @@
+#include "treesway/core/det_math.h"
 #include "treesway/tree/skeleton.h"
 
 namespace treesway {

@@ -1,5 +1,6 @@
 // treesway export: simulate a scene and bake the sway into an animated glTF file
 // (docs/gltf.md).
+#include <cmath>
 #include <cstdio>
 
 #include "command.h"
@@ -19,7 +20,8 @@ struct ExportArgs {
   double duration = 4.0, fps = 30.0, warmup = -1.0;
   bool loop = false, quiet = false;
   long long max_joints = 0;  // signed, so "--max-joints -3" reaches our check, not a wrap
-  bool max_joints_given = false, warmup_given = false;
+  long long joint_budget = 1024;
+  bool max_joints_given = false, joint_budget_given = false, warmup_given = false;
   std::string leaf_flutter = "cluster";
   int threads = 1, radial = 8;
 };
@@ -40,6 +42,15 @@ void run(const ExportArgs& a) {
       throw InputError(SourceLocation{"", 0, "--max-joints"},
                        "joint cap " + std::to_string(a.max_joints) + ": allowed 1 .. 65535 joints per tree");
     o.max_joints = static_cast<size_t>(a.max_joints);
+    // A joint count asked for per tree is taken as asked; the file budget then applies only
+    // when it is given too.
+    if (!a.joint_budget_given) o.joint_budget = 0;
+  }
+  if (a.joint_budget_given) {
+    if (a.joint_budget < 0 || a.joint_budget > 100000000)
+      throw InputError(SourceLocation{"", 0, "--joint-budget"}, "joint budget " + std::to_string(a.joint_budget) +
+                                                                    ": allowed 0 (no budget) .. 100000000 joints per file");
+    o.joint_budget = static_cast<size_t>(a.joint_budget);
   }
   if (a.warmup_given && !(a.warmup >= 0.0))
     throw InputError(SourceLocation{"", 0, "--warmup"}, "warm-up " + std::to_string(a.warmup) + " s: allowed >= 0 s");
@@ -49,13 +60,22 @@ void run(const ExportArgs& a) {
   const GltfExportStats s = export_scene_gltf(desc, a.output, o, bar.callback());
   bar.finish();
   for (const auto& n : s.notes) std::fprintf(stderr, "treesway: note: %s\n", n.c_str());
+  // A correction of a few degrees spread over a clip is not seen; more is a visible drift.
+  constexpr double kLoopWarnDeg = 3.0;
+  if (a.loop && s.loop_residual_deg > kLoopWarnDeg)
+    std::fprintf(stderr,
+                 "treesway: warning: the loop's seam correction reaches %.1f deg (joint %s), more than %.0f deg: the "
+                 "motion drifts visibly over the clip; a longer --warmup or --duration makes the sway closer to periodic\n",
+                 s.loop_residual_deg, s.loop_residual_joint.c_str(), kLoopWarnDeg);
   if (!a.quiet) {
     std::printf("trees:           %zu\n", s.trees);
     std::printf("joints:          %zu (leaf flutter: %s)\n", s.joints, s.leaf_flutter.c_str());
+    std::printf("clip:            '%s', frames 0 .. %ld at %g fps\n", a.loop ? "sway-loop" : "sway",
+                std::lround(a.duration * a.fps), a.fps);
     std::printf("animation:       %zu samples x %zu channels, %.3f s\n", s.samples, s.channels, a.duration);
     if (a.loop)
-      std::printf("loop:            seamless (seam correction spread over the clip: at most %.3f deg per joint)\n",
-                  s.loop_residual_deg);
+      std::printf("loop:            seamless (seam correction spread over the clip: at most %.3f deg per joint, on %s)\n",
+                  s.loop_residual_deg, s.loop_residual_joint.empty() ? "none" : s.loop_residual_joint.c_str());
     std::printf("mesh:            %zu vertices, %zu triangles\n", s.vertices, s.triangles);
     std::printf("wrote:           %s (%.2f MB)\n", a.output.c_str(), static_cast<double>(s.bytes) / 1e6);
   }
@@ -77,8 +97,13 @@ RegisterCommand reg(60, [](CLI::App& root) {
   c->add_option("--fps", args->fps, "Animation samples per second (0 < fps <= 1000)")->capture_default_str();
   c->add_flag("--loop", args->loop, "Seamless clip: the wind repeats with period = duration, first and last pose equal");
   c->add_option("--max-joints", args->max_joints,
-                "Cap on joints per tree (>= 1); contiguous segments of a branch then share a joint. Default: a joint per segment")
+                "Cap on joints per tree (>= 1); contiguous segments of a branch then share a joint. "
+                "Default: the --joint-budget shared among the trees")
       ->each([args](const std::string&) { args->max_joints_given = true; });
+  c->add_option("--joint-budget", args->joint_budget,
+                "Joints in the whole file, shared among the trees by need (0 = none). Default 1024, what Godot 3 "
+                "animates per file; off when --max-joints is given alone")
+      ->each([args](const std::string&) { args->joint_budget_given = true; });
   c->add_option("--leaf-flutter", args->leaf_flutter,
                 "Bake leaf flutter: none | cluster (a joint per leaf-carrying joint) | leaf (a joint per leaf); "
                 "reduced to fit --max-joints")

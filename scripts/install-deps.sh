@@ -3,7 +3,8 @@
 # Idempotent: packages already present are skipped, so a second run costs seconds.
 #   scripts/install-deps.sh          build + test dependencies
 #   scripts/install-deps.sh --clients also the real glTF clients used by optional tests
-#                                     (Blender, the Khronos validator and three.js from npm)
+#                                     (Blender, Godot 3, the Khronos validator and three.js
+#                                     from npm)
 set -euo pipefail
 
 packages=(
@@ -12,7 +13,7 @@ packages=(
   libstb-dev libtinygltf-dev libtomlplusplus-dev libcli11-dev libimgui-dev nlohmann-json3-dev
   libgtest-dev libgmock-dev googletest libbenchmark-dev
   ffmpeg xvfb xauth imagemagick librsvg2-bin
-  clang libclang-rt-14-dev
+  clang libclang-rt-14-dev python3
 )
 want_clients=0
 for arg in "$@"; do
@@ -21,7 +22,7 @@ for arg in "$@"; do
     *) echo "install-deps.sh: unknown option '$arg' (allowed: --clients)" >&2; exit 2 ;;
   esac
 done
-if [ "$want_clients" = 1 ]; then packages+=(blender python3-numpy); fi
+if [ "$want_clients" = 1 ]; then packages+=(blender python3-numpy godot3); fi
 # Node.js may come from elsewhere with its own npm; only ask Debian for it when absent.
 command -v npm >/dev/null 2>&1 || packages+=(nodejs npm)
 

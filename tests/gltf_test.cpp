@@ -16,6 +16,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <set>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -610,4 +611,78 @@ TEST(GltfExport, RefusesFilesBeyondTheGlbLimitBeforeSampling) {
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("4 GiB"), std::string::npos) << e.what();
   }
+}
+
+// The file's joint budget shared among trees by need: equal levels, a tree needing less
+// leaves its share to the others, identical trees get identical caps, at least 1 each.
+TEST(GltfExport, JointBudgetSharedByNeed) {
+  EXPECT_EQ(share_joint_budget({3000, 3000}, 1024), (std::vector<size_t>{512, 512}));
+  EXPECT_EQ(share_joint_budget({100, 3000, 3000}, 1024), (std::vector<size_t>{100, 462, 462}));
+  EXPECT_EQ(share_joint_budget({100, 200}, 1024), (std::vector<size_t>{100, 200}));
+  EXPECT_EQ(share_joint_budget({5, 5, 5}, 2), (std::vector<size_t>{1, 1, 1}));  // more trees than joints
+  EXPECT_EQ(share_joint_budget({3000, 7}, 0), (std::vector<size_t>{3000, 7}));  // no budget
+  const std::vector<size_t> need = {4000, 17, 2500, 4000, 900, 6000, 1200};
+  const auto cap = share_joint_budget(need, 1024);
+  size_t sum = 0;
+  for (size_t i = 0; i < need.size(); ++i) {
+    EXPECT_LE(cap[i], need[i]);
+    sum += cap[i];
+  }
+  EXPECT_LE(sum, 1024u);
+  EXPECT_GT(sum, 1024u - need.size());  // the level is the largest that fits
+  EXPECT_EQ(cap[0], cap[3]);
+}
+
+// What `treesway export` writes by default: at most 1024 joints in the file (what Godot 3
+// animates), shared among the trees; joint names whose numbers start with a zero (Godot 3
+// strips zeros before digits, and "seg102" would become "seg12"); a looping clip named
+// "sway-loop" (importers loop such clips); the clip's frame range in the scene's extras.
+TEST(GltfSceneExport, DefaultsFitTheCheckedClients) {
+  SceneDesc desc = scene_from_preset("birch", 1);
+  SceneTreeDesc second = desc.trees[0];
+  second.position = Vec3(8.0f, 0.0f, 0.0f);
+  SceneTreeDesc third = desc.trees[0];
+  third.seed = 2;
+  third.position = Vec3(0.0f, 9.0f, 0.0f);
+  desc.trees.push_back(second);
+  desc.trees.push_back(third);
+  GltfExportOptions o;
+  o.duration_s = 0.2;
+  o.fps = 10.0;
+  o.loop = true;
+  o.warmup_s = 0.1;
+  EXPECT_EQ(o.joint_budget, 1024u);
+  const fs::path path = temp_dir() / "defaults.glb";
+  const GltfExportStats s = export_scene_gltf(desc, path, o);
+  EXPECT_LE(s.joints, 1024u);
+  EXPECT_GT(s.joints, 1000u);  // the budget is used, not wasted
+  const tinygltf::Model m = load_glb(path);
+  ASSERT_EQ(m.skins.size(), 3u);
+  EXPECT_EQ(m.skins[0].joints.size(), m.skins[1].joints.size());  // same tree, same cap, shared mesh
+  EXPECT_EQ(m.meshes.size(), 2u);
+  std::set<std::string> names;
+  for (const auto& skin : m.skins)
+    for (int j : skin.joints) {
+      const std::string& n = m.nodes[static_cast<size_t>(j)].name;
+      names.insert(n);
+      const size_t digits = n.find_first_of("0123456789", n.find('_'));
+      ASSERT_NE(digits, std::string::npos) << n;
+      EXPECT_EQ(n[digits], '0') << n;
+      EXPECT_GE(n.size() - digits, 6u) << n;
+    }
+  EXPECT_EQ(names.size(), s.joints);
+  EXPECT_EQ(m.nodes[static_cast<size_t>(m.skins[0].joints[0])].name, "tree0_seg000000");
+  ASSERT_EQ(m.animations.size(), 1u);
+  EXPECT_EQ(m.animations[0].name, "sway-loop");
+  const auto& sx = m.scenes[0].extras;
+  EXPECT_EQ(sx.Get("clip_frame_start").GetNumberAsInt(), 0);
+  EXPECT_EQ(sx.Get("clip_frame_end").GetNumberAsInt(), 2);
+  EXPECT_DOUBLE_EQ(sx.Get("clip_fps").GetNumberAsDouble(), 10.0);
+  EXPECT_FALSE(s.loop_residual_joint.empty());
+  EXPECT_EQ(m.asset.extras.Get("treesway_export").Get("loop_residual_joint").Get<std::string>(), s.loop_residual_joint);
+  // Without the budget every segment has its joint.
+  o.joint_budget = 0;
+  o.loop = false;
+  const GltfExportStats all = export_scene_gltf(desc, path, o);
+  EXPECT_GT(all.joints, 3000u);
 }

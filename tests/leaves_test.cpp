@@ -30,9 +30,10 @@ struct Rig {
   std::unique_ptr<BeamSolver> solver;
   std::unique_ptr<LeafSolver> leaves;
   double t = 0.0;
+  double loop_period = 0.0;
   void make() {
     beam = std::make_shared<BeamModel>(tree, WoodParams{}, sim);
-    leaf_model = std::make_shared<LeafModel>(tree, sim);
+    leaf_model = std::make_shared<LeafModel>(tree, sim, loop_period);
     solver = std::make_unique<BeamSolver>(beam, tree);
     leaves = std::make_unique<LeafSolver>(leaf_model);
   }
@@ -137,6 +138,36 @@ TEST(Leaves, CalmAirNoFlutterAndStormStable) {
         ASSERT_LE(std::abs(st.twist), amax + 1e-6f);
       }
   }
+}
+
+// A wind that repeats (here: a steady one, which repeats with any period) with a loop period
+// set: the flutter forcing repeats too, so once the start-up has died out the leaves are where
+// they were one period earlier. Without the period each leaf's flutter runs at its own
+// frequency, and after a second every leaf is at another phase (what made `export --loop`
+// correct leaf joints by up to 39 degrees at the seam).
+TEST(Leaves, FlutterRepeatsWithTheWindsLoopPeriod) {
+  const WindSampler steady = [](double, WindLattice& l) { std::fill(l.v.begin(), l.v.end(), Vec3(6.0f, 1.0f, 0.0f)); };
+  auto seam = [&](double period) {
+    Rig r;
+    r.loop_period = period;
+    r.make();
+    const double dt = 1.0 / 60.0;
+    for (int k = 0; k < 600; ++k) r.step(dt, steady);  // 10 s: the start-up dies out
+    std::vector<LeafState> before(r.leaves->count());
+    for (size_t l = 0; l < before.size(); ++l) before[l] = r.leaves->state(l);
+    for (int k = 0; k < 60; ++k) r.step(dt, steady);  // one period of 1 s
+    double worst = 0.0;
+    for (size_t l = 0; l < before.size(); ++l)
+      worst = std::max({worst, double(std::abs(r.leaves->state(l).flap - before[l].flap)),
+                        double(std::abs(r.leaves->state(l).twist - before[l].twist))});
+    return worst;
+  };
+  const double looped = seam(1.0), free_running = seam(0.0);
+  std::printf("[leaves] flap/twist change over one 1 s period: %.2e rad with loop_period, %.2e rad without\n", looped,
+              free_running);
+  EXPECT_GT(free_running, 0.01);
+  EXPECT_LT(looped, 2e-3);
+  EXPECT_LT(looped, 0.05 * free_running);
 }
 
 TEST(Leaves, RejectsBadParameters) {

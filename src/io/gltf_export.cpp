@@ -104,6 +104,19 @@ const DQuat kToGltfD(kToGltf);
 // A root joint's transform relative to its tree node (the tree frame, +y up).
 Rigid to_gltf(const Rigid& g) { return {to_gltf(g.t), glm::normalize(kToGltfD * g.q)}; }
 
+// Joint node names: tree<i>_seg<s>, tree<i>_leaves<s>, tree<i>_leaf<l>, the number written
+// with at least 6 digits and always a leading zero. Importers rewrite names: Godot 3's glTF
+// importer removes zeros before a digit anywhere in a bone name (regex "0+(\d+)" -> "$1"), so a
+// plain "seg102" became "seg12" and collided with the real "seg12"; with a leading zero the
+// whole digit run is one match and keeps its value ("seg000102" -> "seg102"), so the names
+// stay distinct.
+std::string joint_node_name(size_t tree, const GltfJointPlan::Joint& j) {
+  const char* kind = j.kind == GltfJointPlan::Segments ? "seg" : (j.kind == GltfJointPlan::Leaf ? "leaf" : "leaves");
+  std::string number = std::to_string(j.kind == GltfJointPlan::Leaf ? j.leaf : j.segment);
+  number.insert(0, std::max<size_t>(6, number.size() + 1) - number.size(), '0');
+  return "tree" + std::to_string(tree) + "_" + kind + number;
+}
+
 }  // namespace
 
 // ---------------------------------------------------------------------------------------
@@ -434,7 +447,7 @@ size_t GltfWriter::add_tree(const GltfTreeInput& input) {
   const Tree& tree = *input.tree;
   TreeEntry e;
   e.input = input;
-  e.plan = plan_gltf_joints(tree, im.options.max_joints, im.options.leaf_flutter);
+  e.plan = plan_gltf_joints(tree, input.max_joints > 0 ? input.max_joints : im.options.max_joints, im.options.leaf_flutter);
   const size_t nj = e.plan.joints.size();
   if (nj > 65535)
     throw InputError(SourceLocation{"", 0, "--max-joints"},
@@ -582,6 +595,7 @@ GltfExportStats GltfWriter::write(const std::filesystem::path& path) {
   // clip (rotation: slerp of the residual; translation: linear), so key S-1 == key 0 exactly
   // and the correction is zero at the start and grows smoothly.
   double loop_residual = 0.0;
+  size_t loop_residual_joint = 0;  // over all trees
   if (im.options.loop && S > 1) {
     for (size_t j = 0; j < im.total_joints; ++j) {
       Quat* r = &im.rot[j * S];
@@ -589,7 +603,8 @@ GltfExportStats GltfWriter::write(const std::filesystem::path& path) {
       Quat last = r[S - 1];
       if (glm::dot(last, r[0]) < 0.0f) last = -last;
       const Quat residual = glm::normalize(r[0] * glm::conjugate(last));  // takes last to first
-      loop_residual = std::max(loop_residual, 2.0 * std::acos(std::min(1.0, std::abs(static_cast<double>(residual.w)))));
+      const double angle = 2.0 * std::acos(std::min(1.0, std::abs(static_cast<double>(residual.w))));
+      if (angle > loop_residual) loop_residual = angle, loop_residual_joint = j;
       const Vec3 dt = t[0] - t[S - 1];
       for (size_t k = 1; k + 1 < S; ++k) {
         const float a = static_cast<float>(k) / static_cast<float>(S - 1);
@@ -631,6 +646,12 @@ GltfExportStats GltfWriter::write(const std::filesystem::path& path) {
   }
   GltfExportStats stats;
   stats.loop_residual_deg = degrees(loop_residual);
+  if (loop_residual > 0.0)
+    for (size_t ti = 0; ti < im.trees.size(); ++ti) {
+      const TreeEntry& e = im.trees[ti];
+      if (loop_residual_joint >= e.first_joint && loop_residual_joint < e.first_joint + e.plan.joints.size())
+        stats.loop_residual_joint = joint_node_name(ti, e.plan.joints[loop_residual_joint - e.first_joint]);
+    }
   stats.samples = S;
   stats.trees = im.trees.size();
   stats.joints = im.total_joints;
@@ -734,7 +755,9 @@ GltfExportStats GltfWriter::write(const std::filesystem::path& path) {
   const int trans_view = moving.empty() ? -1 : bb.view(moving.data(), moving.size() * sizeof(Vec3));
 
   tinygltf::Animation anim;
-  anim.name = "sway";
+  // A looping clip ends in "-loop": Godot's importer (3 and 4) then sets the clip to loop
+  // and strips the suffix; other clients keep the name.
+  anim.name = im.options.loop ? "sway-loop" : "sway";
   size_t moving_index = 0;
   for (size_t ti = 0; ti < im.trees.size(); ++ti) {
     const TreeEntry& e = im.trees[ti];
@@ -744,8 +767,7 @@ GltfExportStats GltfWriter::write(const std::filesystem::path& path) {
     for (size_t j = 0; j < nj; ++j) {
       const auto& jt = e.plan.joints[j];
       tinygltf::Node node;
-      const char* kind = jt.kind == GltfJointPlan::Segments ? "seg" : (jt.kind == GltfJointPlan::Leaf ? "leaf" : "leaves");
-      node.name = "t" + std::to_string(ti) + "_" + kind + std::to_string(jt.kind == GltfJointPlan::Leaf ? jt.leaf : jt.segment);
+      node.name = joint_node_name(ti, jt);
       Rigid local;
       if (jt.parent < 0)
         local = to_gltf(e.rest[j]);
@@ -841,6 +863,14 @@ GltfExportStats GltfWriter::write(const std::filesystem::path& path) {
   stats.channels = anim.channels.size();
   model.animations.push_back(std::move(anim));
   model.defaultScene = 0;
+  // The clip's frame range at the export's rate: Blender's importer keys the clip from frame
+  // 0 at its scene rate and keeps its own range (1 .. 250), and turns scene extras into the
+  // scene's custom properties, from which docs/gltf.md sets the range in one line.
+  const auto last_frame = static_cast<int>(std::lround(im.options.duration_s * im.options.fps));
+  model.scenes[0].extras = to_value(nlohmann::json{{"clip_fps", im.options.fps},
+                                                   {"clip_frame_start", 0},
+                                                   {"clip_frame_end", last_frame},
+                                                   {"clip_seconds", im.options.duration_s}});
 
   nlohmann::json extras = nlohmann::json::parse(im.asset_extras);
   extras["treesway_export"] = {{"duration_s", im.options.duration_s},
@@ -848,7 +878,9 @@ GltfExportStats GltfWriter::write(const std::filesystem::path& path) {
                                {"samples", S},
                                {"loop", im.options.loop},
                                {"loop_residual_deg", stats.loop_residual_deg},
+                               {"loop_residual_joint", stats.loop_residual_joint},
                                {"max_joints", im.options.max_joints},
+                               {"joint_budget", im.options.joint_budget},
                                {"leaf_flutter_requested", to_string(im.options.leaf_flutter)},
                                {"axes", "glTF +y up; converted from treesway +z up by (x, y, z) -> (x, z, -y)"}};
   model.asset.extras = to_value(extras);

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
 
 #include "treesway/core/error.h"
 #include "treesway/io/atomic_file.h"
@@ -77,6 +78,31 @@ nlohmann::json sim_json(const SimParams& p, double dt) {
 
 }  // namespace
 
+std::vector<size_t> share_joint_budget(const std::vector<size_t>& need, size_t budget) {
+  std::vector<size_t> cap(need.size(), 0);
+  if (need.empty()) return cap;
+  size_t hi = *std::max_element(need.begin(), need.end());
+  if (budget == 0) return need;
+  auto total = [&](size_t level) {
+    size_t sum = 0;
+    for (size_t n : need) sum += std::min(n, level);
+    return sum;
+  };
+  // The largest level L >= 1 with sum(min(need, L)) <= budget (binary search: the sum grows
+  // with L); L = 1 when even one joint per tree is over the budget.
+  size_t lo = 1;
+  if (total(hi) <= budget) lo = hi;
+  while (lo < hi) {
+    const size_t mid = lo + (hi - lo + 1) / 2;
+    if (total(mid) <= budget)
+      lo = mid;
+    else
+      hi = mid - 1;
+  }
+  for (size_t i = 0; i < need.size(); ++i) cap[i] = std::max<size_t>(1, std::min(need[i], lo));
+  return cap;
+}
+
 GltfExportStats export_scene_gltf(const SceneDesc& scene_desc, const std::filesystem::path& path,
                                   const GltfExportOptions& options, const ProgressFn& progress) {
   validate(options);
@@ -136,6 +162,29 @@ GltfExportStats export_scene_gltf(const SceneDesc& scene_desc, const std::filesy
     if (progress && !progress(done, total)) throw Cancelled();
   };
 
+  // The file's joint budget shared among the trees by need (the joints each would get with
+  // only the per-tree cap); trees with the same geometry need the same, so they get the same
+  // cap and can share their mesh.
+  std::vector<size_t> cap(scene.tree_count(), options.max_joints);
+  if (options.joint_budget > 0) {
+    std::map<const Tree*, size_t> need_of;
+    std::vector<size_t> need(scene.tree_count());
+    for (size_t i = 0; i < scene.tree_count(); ++i) {
+      const Tree* t = &scene.tree(i);
+      auto it = need_of.find(t);
+      if (it == need_of.end())
+        it = need_of.emplace(t, plan_gltf_joints(*t, options.max_joints, options.leaf_flutter).joints.size()).first;
+      need[i] = it->second;
+    }
+    cap = share_joint_budget(need, options.joint_budget);
+    size_t sum = 0;
+    for (size_t c : cap) sum += c;
+    if (sum > options.joint_budget)
+      notes.push_back("the scene's " + std::to_string(scene.tree_count()) + " trees need at least one joint each, " +
+                      std::to_string(sum) + " in all, over the joint budget of " + std::to_string(options.joint_budget) +
+                      " (--joint-budget)");
+  }
+
   GltfWriter writer(options);
   for (size_t i = 0; i < scene.tree_count(); ++i) {
     const SceneTreeDesc& td = desc.trees[i];
@@ -149,6 +198,7 @@ GltfExportStats export_scene_gltf(const SceneDesc& scene_desc, const std::filesy
     in.crossed_leaves = td.params.leaves.crossed;
     in.bark_color = td.params.bark_color;
     in.leaf_color = td.params.leaves.color;
+    in.max_joints = cap[i];
     writer.add_tree(in);
   }
 
@@ -184,6 +234,10 @@ GltfExportStats export_scene_gltf(const SceneDesc& scene_desc, const std::filesy
     tick();
   }
   GltfExportStats stats = writer.write(path);
+  if (stats.joints > 1024)
+    notes.push_back("the file has " + std::to_string(stats.joints) +
+                    " joints: Godot 3 animates at most 1024 bones per file (the rest stay at rest there); "
+                    "--joint-budget 1024 fits it");
   stats.notes = notes;
   return stats;
 }

@@ -23,8 +23,12 @@
 namespace treesway::sim {
 
 
-LeafModel::LeafModel(const Tree& tree, const SimParams& sim) {
+LeafModel::LeafModel(const Tree& tree, const SimParams& sim, double loop_period) {
   validate_sim_params(sim);
+  // Folding at the period keeps float phases exact over a loop; beyond 100 s the phase would
+  // lose precision (see step), so longer loops keep the 100 s fold (and a small seam).
+  const bool periodic = loop_period > 0.0 && loop_period <= 100.0;
+  if (periodic) fold_ = loop_period;
   const Leaves& L = tree.leaves;
   count_ = L.count();
   blocks_.assign((count_ + kLanes - 1) / kLanes, LeafLaneBlock{});
@@ -55,7 +59,9 @@ LeafModel::LeafModel(const Tree& tree, const SimParams& sim) {
     const double f = sim.leaf_frequency_hz * (1.0 + sim.leaf_frequency_spread * (2.0 * ph - 1.0));
     s.omega_flap[j] = static_cast<float>(2.0 * kPi * f);
     s.omega_twist[j] = static_cast<float>(2.0 * kPi * f * sim.leaf_twist_ratio);
-    s.flutter_omega[j] = s.omega_flap[j];
+    // Periodic wind: a whole number of flutter cycles per period, so the forcing repeats.
+    s.flutter_omega[j] = periodic ? static_cast<float>(2.0 * kPi * std::max(1.0, std::round(f * loop_period)) / loop_period)
+                                  : s.omega_flap[j];
     s.flutter_phase[j] = static_cast<float>(2.0 * kPi * std::fmod(ph * 7.31, 1.0));
   }
   // Pad the last block with copies of its first leaf: every lane computes on real data, and
@@ -103,8 +109,9 @@ void LeafSolver::step(double t_end, double dt, const WindLattice& lattice, Pose&
   // Time folded so that float phases stay accurate at large t (exact multiple of 2 pi per
   // leaf is not possible with per-leaf frequencies; folding at 100 s shifts phases once
   // every 100 s, which is not visible; omega t stays below ~4e4 rad, where float keeps
-  // the phase to ~4e-3 rad).
-  a.time = static_cast<float>(std::fmod(t_end, 100.0));
+  // the phase to ~4e-3 rad). With a periodic wind the fold is the period, at which every
+  // leaf's flutter has made whole cycles (LeafModel), so the forcing repeats exactly.
+  a.time = static_cast<float>(std::fmod(t_end, model_->fold_period()));
   a.zeta2 = 2.0f * static_cast<float>(model_->zeta());
   a.cd = model_->cd();
   a.cl = model_->cl();

@@ -18,7 +18,11 @@ namespace treesway::sim {
 
 class LeafModel {
  public:
-  LeafModel(const Tree& tree, const SimParams& sim);
+  /// loop_period > 0 (s): the wind repeats with that period (WindParams::loop_period), so
+  /// the flutter forcing is made to repeat too: each leaf's flutter frequency is rounded to
+  /// a whole number of cycles per period and its phase is folded at the period, else a loop
+  /// would end with every leaf at another phase of its flutter than it began with.
+  LeafModel(const Tree& tree, const SimParams& sim, double loop_period = 0.0);
   /// Per leaf, read every step, in blocks of kLanes (sim/kernel_data.h): 64 bytes a leaf.
   const std::vector<LeafLaneBlock>& blocks() const { return blocks_; }
   size_t count() const { return count_; }
@@ -28,11 +32,13 @@ class LeafModel {
   float cd() const { return cd_; }
   float cl() const { return cl_; }
   float flutter() const { return flutter_; }
+  /// Time (s) at which the flutter phase is folded: the loop period, or 100 s.
+  double fold_period() const { return fold_; }
 
  private:
   std::vector<LeafLaneBlock> blocks_;
   size_t count_ = 0;
-  double zeta_;
+  double zeta_, fold_ = 100.0;
   float max_angle_, cd_, cl_, flutter_;
 };
 

@@ -223,7 +223,7 @@ struct Scene::Impl {
           tp.beam = std::make_shared<sim::BeamModel>(*tree, td.params.wood, ssim);
         else
           tp.paper = std::make_shared<sim::PaperModel>(*tree, td.params.wood, ssim);
-        tp.leaves = std::make_shared<sim::LeafModel>(*tree, ssim);
+        tp.leaves = std::make_shared<sim::LeafModel>(*tree, ssim, desc.wind.loop_period);
         tp.tree = std::move(tree);
         ti = templates.size();
         templates.push_back(std::move(tp));
@@ -257,7 +257,11 @@ struct Scene::Impl {
       w.velocity_batch(in.world_pts.data(), l.points.size(), t, in.world_v.data());
       for (size_t k = 0; k < l.points.size(); ++k) out[k] = inv * in.world_v[k];
     };
-    const double wdt = desc.sim.wind_sample_dt;
+    double wdt = desc.sim.wind_sample_dt;
+    // A periodic wind: a whole number of snapshot intervals per period, so the interpolated
+    // lattice repeats with the wind (a loop would otherwise interpolate between other times).
+    const double period = desc.wind.loop_period;
+    if (wdt > 0.0 && period > 0.0) wdt = period / std::ceil(period / wdt - 1e-9);
     auto sampler = [&](double t, sim::WindLattice& l) {
       if (wdt <= 0.0) {
         sample_at(t, l, l.v);

@@ -28,12 +28,25 @@ expect 0 "wrote: +.*birch.glb" -- "$ts" export --preset birch --duration 0.5 --f
 glb_magic "$work/a/birch.glb" || die "birch.glb is not a binary glTF"
 only_files "$work/a" birch.glb
 
+# Default: the file's joint budget of 1024 (what Godot 3 animates), the clip and its frames.
+out="$("$ts" export --preset birch --duration 0.5 --fps 10 -o "$work/a/birch2.glb" 2>&1)" || die "default export failed: $out"
+echo "$out" | grep -qE "^joints: +1024 " || die "default export not at the 1024-joint budget: $out"
+echo "$out" | grep -qE "^clip: +'sway', frames 0 \.\. 5 at 10 fps" || die "clip line missing: $out"
+out="$("$ts" export --preset birch --duration 0.5 --fps 10 --joint-budget 300 -o "$work/a/birch2.glb" 2>&1)" || die "budget export failed: $out"
+echo "$out" | grep -qE "^joints: +300 " || die "--joint-budget 300 not reported as 300 joints: $out"
+# A per-tree cap alone is taken as asked; a file over 1024 joints gets a note about Godot.
+out="$("$ts" export --preset birch --duration 0.5 --fps 10 --max-joints 2000 -o "$work/a/birch2.glb" 2>&1)" || die "cap export failed: $out"
+echo "$out" | grep -qE "^joints: +2000 " || die "--max-joints 2000 not taken as asked: $out"
+echo "$out" | grep -q "note: .*Godot 3 animates at most 1024" || die "no note on Godot's 1024-bone limit: $out"
+rm "$work/a/birch2.glb"
+
 # --- .gltf + .bin, seamless loop, capped joints ---
 mkdir "$work/b"
 out="$("$ts" export --preset birch --duration 0.5 --fps 10 --loop --warmup 0.2 --max-joints 40 -o "$work/b/tree.gltf" 2>&1)" \
   || die "loop export failed: $out"
 echo "$out" | grep -qE "^joints: +40 " || die "joint cap not reported as 40: $out"
-echo "$out" | grep -qE "^loop: +seamless" || die "loop not reported: $out"
+echo "$out" | grep -qE "^loop: +seamless.*deg per joint, on tree0_" || die "loop not reported with its joint: $out"
+echo "$out" | grep -qE "^clip: +'sway-loop'" || die "a looping clip not named sway-loop: $out"
 only_files "$work/b" tree.gltf tree.bin
 grep -q '"uri": *"tree.bin"' "$work/b/tree.gltf" || die "tree.gltf does not point at tree.bin"
 grep -q '"loop": *true' "$work/b/tree.gltf" || die "tree.gltf extras lack loop"
@@ -65,6 +78,7 @@ expect 2 "--fps.*allowed" -- "$ts" export --preset birch --fps 0 -o "$work/d/x.g
 expect 2 "--fps.*allowed" -- "$ts" export --preset birch --fps -24 -o "$work/d/x.glb"
 expect 2 "--max-joints.*allowed 1" -- "$ts" export --preset birch --max-joints 0 -o "$work/d/x.glb"
 expect 2 "--max-joints.*allowed 1" -- "$ts" export --preset birch --max-joints -3 -o "$work/d/x.glb"
+expect 2 "--joint-budget.*allowed 0" -- "$ts" export --preset birch --joint-budget -1 -o "$work/d/x.glb"
 expect 2 "--warmup.*allowed" -- "$ts" export --preset birch --warmup -1 -o "$work/d/x.glb"
 expect 2 "leaf flutter.*allowed: none, cluster, leaf" -- "$ts" export --preset birch --leaf-flutter often -o "$work/d/x.glb"
 expect 2 "\.glb or \.gltf" -- "$ts" export --preset birch --duration 0.2 -o "$work/d/x.fbx"

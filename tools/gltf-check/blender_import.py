@@ -77,6 +77,25 @@ else:
     if not moving:
         failures.append("no f-curve changes over the clip")
 
+# The clip's frame range, stored in the glTF scene's extras, arrives as the scene's custom
+# properties; docs/gltf.md sets Blender's range from them in one line: do what it says and
+# check the range then covers the actions' keys exactly.
+scene = bpy.context.scene
+if "clip_frame_end" not in scene.keys():
+    failures.append("the scene has no clip_frame_end property (glTF scene extras)")
+elif actions:
+    import_fps = scene.render.fps  # the importer keyed the clip at this rate, from frame 0
+    last = max(a.frame_range[1] for a in actions)
+    if abs(last - scene["clip_seconds"] * import_fps) > 0.5:
+        failures.append("the actions end at frame %.1f, not %.3f s x %d fps" % (last, scene["clip_seconds"], import_fps))
+    scene.render.fps = round(scene["clip_fps"])
+    scene.frame_start, scene.frame_end = scene["clip_frame_start"], scene["clip_frame_end"]
+    print("  clip: frames %d-%d at %d fps (from the scene's clip_* properties)"
+          % (scene.frame_start, scene.frame_end, scene.render.fps))
+    if abs(scene.frame_end - scene["clip_seconds"] * scene["clip_fps"]) > 0.5 or scene.frame_start != 0:
+        failures.append("clip range %d-%d does not match %.3f s at %.3f fps"
+                        % (scene.frame_start, scene.frame_end, scene["clip_seconds"], scene["clip_fps"]))
+
 if failures:
     for f in failures:
         print("blender_import.py: FAILED: " + f)

@@ -52,6 +52,12 @@ struct GltfExportOptions {
   /// the leaf joints leaf_flutter asks for). When capped, contiguous segments of a branch
   /// share a joint; branches that get no joint ride on their parent's.
   size_t max_joints = 0;
+  /// Joints in the whole file (export_scene_gltf only), shared among the trees: each tree
+  /// gets min(its need, L) joints with L the largest level that keeps the sum within the
+  /// budget (a tree needing less leaves its share to the others). Default 1024: Godot 3's
+  /// AnimationPlayer animates at most 1024 bones per imported file (one player for all
+  /// skins), and three.js and Blender play that many at ease. 0 = no file budget.
+  size_t joint_budget = 1024;
   LeafFlutterBake leaf_flutter = LeafFlutterBake::Cluster;  ///< degraded to fit max_joints
   /// Simulated time before the first sample (s); < 0 = automatic: 0 without loop (the clip
   /// starts from the rest pose, as `simulate` does), with loop max(duration_s, 10 s) so
@@ -80,6 +86,9 @@ struct GltfTreeInput {
   bool crossed_leaves = false; ///< two crossed quads per leaf instead of one
   Vec3 bark_color{0.35f, 0.27f, 0.20f};  ///< linear RGB, the bark material's baseColorFactor
   Vec3 leaf_color{0.22f, 0.45f, 0.12f};  ///< linear RGB, the leaf material's baseColorFactor
+  /// This tree's joint cap; 0 = GltfExportOptions::max_joints. Trees sharing a `Tree*` must
+  /// have the same cap (they share the mesh, hence the joint plan).
+  size_t max_joints = 0;
 };
 
 /// What was written.
@@ -95,6 +104,7 @@ struct GltfExportStats {
   /// With loop: the largest joint rotation (degrees) the seam correction spread over the
   /// clip, i.e. how far the simulation was from periodic (0 without loop).
   double loop_residual_deg = 0.0;
+  std::string loop_residual_joint;  ///< the joint node with that correction ("" without loop)
   std::vector<std::string> notes;  ///< adjustments the user should know of (printed by the CLI)
 };
 
@@ -140,6 +150,12 @@ class GltfWriter {
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };
+
+/// Shares a file's joint budget among trees that would take `need[i]` joints each: returns
+/// min(need[i], L) with L the largest level whose sum stays within `budget` (at least 1 per
+/// tree, so the sum passes the budget only when there are more trees than joints). budget 0:
+/// returns `need`.
+std::vector<size_t> share_joint_budget(const std::vector<size_t>& need, size_t budget);
 
 /// Simulates `scene` and writes the animated file (what `treesway export` does).
 /// Throws InputError on bad options, RuntimeError when the file cannot be written, Cancelled

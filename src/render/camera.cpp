@@ -59,9 +59,40 @@ Camera make_camera(const CameraParams& p, const Bounds& scene_in, double t, floa
   else if (p.preset == "close") { dist = 0.45f * fit; eye_z = target_z + 0.25f * height; cam.target.z = scene.lo.z + 0.7f * height; }
   else if (p.preset == "low") { eye_z = 0.3f; cam.target.z = scene.lo.z + 0.6f * height; }
   if (!std::isnan(p.yaw_deg)) yaw = p.yaw_deg + (p.preset == "orbit" ? static_cast<float>(360.0 * t / p.orbit_period_s) : 0.0f);
-  if (p.distance_m >= 0.0f) dist = p.distance_m;
   if (p.height_m >= 0.0f) eye_z = p.height_m;
   const float a = glm::radians(yaw);
+  // The fit above treats the scene as a card through its centre; a scene with depth (a
+  // forest) has its front row nearer the eye, larger, and may even hold the eye. Step the
+  // eye back along its own line until every corner of the box lies in front of it and
+  // inside the frame with the same margin (1 / 1.25 of the half frame). "top" keeps its fit,
+  // "close" crops on purpose (a share of the framing distance).
+  if (p.preset != "top") {
+    const Vec3 dir(std::cos(a), std::sin(a), 0.0f);
+    auto inside = [&](float d) {
+      Camera c = cam;
+      c.eye = Vec3(cam.target.x + d * dir.x, cam.target.y + d * dir.y, eye_z);
+      c.near_m = 0.01f;
+      const Mat4 pv = c.projection(std::clamp(aspect, 0.1f, 10.0f)) * c.view();
+      for (int k = 0; k < 8; ++k) {
+        const Vec3 corner((k & 1) ? scene.hi.x : scene.lo.x, (k & 2) ? scene.hi.y : scene.lo.y,
+                          (k & 4) ? scene.hi.z : scene.lo.z);
+        const Vec4 q = pv * Vec4(corner, 1.0f);
+        if (!(q.w > 0.01f) || std::abs(q.x) > 0.8f * q.w || std::abs(q.y) > 0.8f * q.w) return false;
+      }
+      return true;
+    };
+    float lo = 0.0f, hi = std::max(fit, 1.0f);
+    for (int i = 0; i < 40 && !inside(hi); ++i) hi *= 2.0f;
+    if (inside(hi)) {
+      for (int i = 0; i < 40; ++i) {
+        const float mid = 0.5f * (lo + hi);
+        (inside(mid) ? hi : lo) = mid;
+      }
+      const float framed = std::max(fit, hi);
+      dist = p.preset == "close" ? 0.45f * framed : framed;
+    }
+  }
+  if (p.distance_m >= 0.0f) dist = p.distance_m;
   cam.eye = Vec3(cam.target.x + dist * std::cos(a), cam.target.y + dist * std::sin(a), eye_z);
   // lookAt with +z up degenerates when looking straight down; nudge the eye sideways.
   const Vec3 d = cam.target - cam.eye;

@@ -23,7 +23,7 @@ struct ExportArgs {
   long long joint_budget = 1024;
   bool max_joints_given = false, joint_budget_given = false, warmup_given = false;
   std::string leaf_flutter = "cluster";
-  int threads = 1, radial = 8;
+  int threads = 0, radial = 8;  // threads: 0 = all cores, as simulate, render and the library
 };
 
 void run(const ExportArgs& a) {
@@ -111,8 +111,8 @@ RegisterCommand reg(60, [](CLI::App& root) {
   c->add_option("--warmup", args->warmup,
                 "Seconds simulated before the clip starts (default: 0, with --loop max(duration, 10))")
       ->each([args](const std::string&) { args->warmup_given = true; });
-  c->add_option("--threads", args->threads, "Simulation threads (same result at any count)")
-      ->check(CLI::Range(1, 1024))
+  c->add_option("--threads", args->threads, "Simulation threads, 0 = all cores (same result at any count)")
+      ->check(CLI::Range(0, 1024))
       ->capture_default_str();
   c->add_option("--radial", args->radial, "Vertices around the trunk's rings (fewer on twigs)")
       ->check(CLI::Range(3, 64))

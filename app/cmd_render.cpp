@@ -35,7 +35,7 @@ struct RenderArgs {
   double fps = 30.0;
   double time = 0.0;   // of a still
   double dt = 0.0;     // 0: one step per frame, split to the solver's largest stable step
-  int threads = 1;
+  int threads = 0;  // all cores, as simulate and the library (docs/api.md)
   bool quiet = false;
   bool no_shadows = false;
   bool wireframe = false, skeleton = false, no_leaves = false;

@@ -47,6 +47,12 @@ if(TREESWAY_BUILD_RENDER)
   endforeach()
 endif()
 
+# The library example of docs/api.md, built and run as a user would.
+add_executable(example_simulate ${PROJECT_SOURCE_DIR}/examples/simulate/simulate.cpp)
+target_link_libraries(example_simulate PRIVATE treesway treesway_warnings)
+add_test(NAME example_simulate COMMAND example_simulate)
+set_tests_properties(example_simulate PROPERTIES LABELS cpu TIMEOUT 300)
+
 # Command-line tests: each script gets the program's path and exits non-zero on failure.
 file(GLOB CLI_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.sh)
 foreach(script ${CLI_TESTS})

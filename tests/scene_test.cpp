@@ -122,11 +122,53 @@ TEST(Scene, RejectsBadTimeSteps) {
   EXPECT_THROW(s.step(0.0), InputError);
   EXPECT_THROW(s.step(-0.01), InputError);
   EXPECT_THROW(s.step(std::nan("")), InputError);
-  EXPECT_THROW(s.step(0.5), InputError);  // beam max 0.1 s
+  EXPECT_THROW(s.step(0.01, -1), InputError);
+  try {
+    s.step(0.0);
+  } catch (const InputError& e) {
+    EXPECT_EQ(std::string(e.what()).find("--dt"), std::string::npos) << "a library message, not a flag's: " << e.what();
+  }
+}
+
+// A step above the solver's limit is split into equal sub-steps within it: the same bits as
+// taking those sub-steps by hand (beam max 0.1 s: 0.5 s = 5 x 0.1 s; paper max 0.05 s).
+TEST(Scene, LargeStepsAreSubStepped) {
+  for (SolverKind solver : {SolverKind::Beam, SolverKind::Paper}) {
+    SceneDesc d = scene_from_preset("birch", 1);
+    d.sim.solver = solver;
+    Scene big(d), small(d);
+    const double dt = solver == SolverKind::Beam ? 0.5 : 0.08;
+    const int n = solver == SolverKind::Beam ? 5 : 2;
+    big.step(dt, 1);
+    for (int k = 0; k < n; ++k) small.step(dt / n, 1);
+    EXPECT_DOUBLE_EQ(big.time(), small.time());
+    const Pose& a = big.pose(0);
+    const Pose& b = small.pose(0);
+    ASSERT_EQ(a.rotation.size(), b.rotation.size());
+    for (size_t i = 0; i < a.rotation.size(); ++i) ASSERT_EQ(a.rotation[i], b.rotation[i]) << solver_name(solver) << " segment " << i;
+  }
+}
+
+// A tree the caller grew goes into a scene as it is; two instances holding it share it.
+TEST(Scene, TakesATreeTheUserGrew) {
   SceneDesc d = scene_from_preset("birch", 1);
-  d.sim.solver = SolverKind::Paper;
-  Scene p(d);
-  EXPECT_THROW(p.step(0.08), InputError);  // paper max 0.05 s
+  auto mine = std::make_shared<const Tree>(generate_tree(d.trees[0].params, 42));
+  d.trees[0].tree = mine;
+  d.trees[0].seed = 1;  // ignored: the tree is given
+  SceneTreeDesc second = d.trees[0];
+  second.position = Vec3(8.0f, 0.0f, 0.0f);
+  d.trees.push_back(second);
+  Scene s(d);
+  EXPECT_EQ(&s.tree(0), mine.get());
+  EXPECT_EQ(&s.tree(1), mine.get());
+  EXPECT_EQ(s.template_count(), 1u);
+  for (int k = 0; k < 10; ++k) s.step(0.05);
+  // The same tree grown by the scene from seed 42 sways the same.
+  SceneDesc g = scene_from_preset("birch", 42);
+  Scene grown(g);
+  for (int k = 0; k < 10; ++k) grown.step(0.05);
+  ASSERT_EQ(s.pose(0).rotation.size(), grown.pose(0).rotation.size());
+  for (size_t i = 0; i < grown.pose(0).rotation.size(); ++i) ASSERT_EQ(s.pose(0).rotation[i], grown.pose(0).rotation[i]) << i;
 }
 
 TEST(Scene, RejectsBadWood) {

@@ -62,7 +62,7 @@ void validate(const GltfExportOptions& o) {
   require_range(o.fps, 1e-3, 1000.0, "sample rate", {"", 0, "--fps"}, "samples/s");
   if (!(o.warmup_s < 0.0)) require_range(o.warmup_s, 0.0, o.limits.max_duration_s, "warm-up", {"", 0, "--warmup"}, "s");
   require_range(o.max_step_s, 1e-5, 0.1, "largest simulation step", {"", 0, "--max-step"}, "s");
-  require_range(o.threads, 1, 1024, "threads", {"", 0, "--threads"});
+  require_range(o.threads, 0, 1024, "threads", {"", 0, "--threads"});
   const double samples = std::ceil(o.duration_s * o.fps - 1e-9) + 1.0;
   if (samples > static_cast<double>(o.limits.max_frames))
     throw InputError(SourceLocation{"", 0, "--fps"},

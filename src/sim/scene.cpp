@@ -205,16 +205,28 @@ struct Scene::Impl {
       throw InputError("the scene has " + std::to_string(desc.trees.size()) + " trees; at most " +
                        std::to_string(limits.max_trees) + " are allowed (--max-trees)");
     std::map<std::pair<std::string, uint64_t>, size_t> by_key;
+    std::map<const Tree*, size_t> by_tree;  // trees the caller grew
     for (const SceneTreeDesc& td : desc.trees) {
       for (int k = 0; k < 3; ++k)
         if (!std::isfinite(td.position[k])) throw InputError("tree position must be finite");
       if (!std::isfinite(td.yaw_deg)) throw InputError("tree yaw must be finite");
       const auto key = std::make_pair(td.species, td.seed);
       auto it = by_key.find(key);
-      size_t ti;
-      if (it == by_key.end()) {
+      bool known = it != by_key.end();
+      size_t ti = known ? it->second : 0;
+      if (td.tree) {
+        const auto own = by_tree.find(td.tree.get());
+        known = own != by_tree.end();
+        ti = known ? own->second : 0;
+        if (td.tree->skeleton.size() == 0) throw InputError("a scene tree given as a Tree has no segments");
+        if (td.tree->skeleton.size() > limits.max_segments)
+          throw InputError("a scene tree given as a Tree has " + std::to_string(td.tree->skeleton.size()) +
+                           " segments; at most " + std::to_string(limits.max_segments) + " are allowed (--max-segments)");
+      }
+      if (!known) {
         Template tp;
-        auto tree = std::make_shared<Tree>(generate_tree(td.params, td.seed, limits));
+        std::shared_ptr<const Tree> tree =
+            td.tree ? td.tree : std::make_shared<const Tree>(generate_tree(td.params, td.seed, limits));
         // A species may weigh its leaf cards itself (needle shoots are heavy, docs/physics.md
         // "Real trees"); otherwise the scene's leaf_areal_density holds.
         SimParams ssim = desc.sim;
@@ -227,9 +239,10 @@ struct Scene::Impl {
         tp.tree = std::move(tree);
         ti = templates.size();
         templates.push_back(std::move(tp));
-        by_key.emplace(key, ti);
-      } else {
-        ti = it->second;
+        if (td.tree)
+          by_tree.emplace(td.tree.get(), ti);
+        else
+          by_key.emplace(key, ti);
       }
       Instance in;
       in.tmpl = ti;
@@ -245,6 +258,7 @@ struct Scene::Impl {
     }
   }
 
+  void step_all(double dt, int threads);
   void step_tree(Instance& in, double dt, int leaf_threads) {
     const Quat yaw = in.yaw, inv = glm::conjugate(in.yaw);
     const Vec3 pos = in.position;
@@ -307,20 +321,29 @@ Scene::Scene(Scene&&) noexcept = default;
 Scene& Scene::operator=(Scene&&) noexcept = default;
 
 void Scene::step(double dt, int threads) {
-  validate_dt(impl_->desc.sim, dt);
+  if (!std::isfinite(dt) || !(dt > 0.0))
+    throw InputError("Scene::step: the time step must be a positive finite number of seconds (got " + std::to_string(dt) + ")");
+  if (threads < 0) throw InputError("Scene::step: threads must be 0 (all hardware threads) or more (got " + std::to_string(threads) + ")");
+  // A dt above the solver's limit: equal sub-steps within it (n >= dt / largest).
+  const double largest = max_dt(impl_->desc.sim);
+  const auto n = dt > largest ? static_cast<long long>(std::ceil(dt / largest)) : 1LL;
+  for (long long k = 0; k < n; ++k) impl_->step_all(n == 1 ? dt : dt / static_cast<double>(n), threads);
+}
+
+void Scene::Impl::step_all(double dt, int threads) {
   const int nt = resolve_threads(threads);
-  auto& inst = impl_->instances;
+  auto& inst = instances;
   // Prepare the per-dt tables serially, so the parallel part only reads shared data.
-  for (auto& tp : impl_->templates)
+  for (auto& tp : templates)
     if (tp.beam) tp.beam->lane_modes_for(dt);
   if (inst.size() >= size_t(nt) || nt <= 1) {
     parallel_for(inst.size(), nt, [&](size_t b, size_t e) {
-      for (size_t i = b; i < e; ++i) impl_->step_tree(inst[i], dt, 1);
+      for (size_t i = b; i < e; ++i) step_tree(inst[i], dt, 1);
     });
   } else {
-    for (auto& in : inst) impl_->step_tree(in, dt, nt);
+    for (auto& in : inst) step_tree(in, dt, nt);
   }
-  impl_->time += dt;
+  time += dt;
 }
 
 double Scene::time() const { return impl_->time; }

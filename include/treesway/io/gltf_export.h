@@ -64,7 +64,7 @@ struct GltfExportOptions {
   /// start-up transients have mostly decayed before the clip starts.
   double warmup_s = -1.0;
   double max_step_s = 1.0 / 240.0;  ///< largest simulation step (s); frames are substepped
-  int threads = 1;                  ///< simulation threads (results identical at any count)
+  int threads = 0;                  ///< simulation threads, 0 = all cores (results identical at any count)
   BarkMeshOptions bark;
   Limits limits;
 };

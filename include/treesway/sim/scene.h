@@ -25,6 +25,11 @@ struct SceneTreeDesc {
   uint64_t seed = 1;
   Vec3 position{0.0f};   ///< world position of the trunk base (m)
   float yaw_deg = 0.0f;  ///< rotation about +z (degrees)
+  /// A tree the caller already grew (generate_tree): used as it is instead of growing one
+  /// from `params` and `seed` (`params` still gives the wood, leaf weight and colours).
+  /// Instances holding the same pointer share its models, as instances of one species and
+  /// seed do. Null: grown from params and seed.
+  std::shared_ptr<const Tree> tree;
 };
 
 /// Everything a scene file says (docs/scene-format.md).
@@ -53,8 +58,11 @@ class Scene {
   Scene(Scene&&) noexcept;
   Scene& operator=(Scene&&) noexcept;
 
-  /// Advances every tree by dt seconds. Bit-identical results at any thread count.
-  void step(double dt, int threads = 1);
+  /// Advances every tree by dt seconds (> 0, finite; else InputError). A dt above the
+  /// solver's largest step (max_dt(desc().sim)) is split into equal sub-steps no longer than
+  /// it. threads: 0 = all hardware threads (the default, as `treesway simulate` and `render`
+  /// use), n = n threads; the result is bit-identical at any count.
+  void step(double dt, int threads = 0);
   double time() const;
 
   size_t tree_count() const;

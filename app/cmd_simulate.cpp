@@ -1,6 +1,6 @@
 // treesway simulate: runs a scene (or one preset tree) through the wind and reports how it
 // sways: a CSV time series, an SVG plot and a summary with the peak deflection and the
-// dominant sway frequency. docs/simulate.md, docs/physics.md.
+// dominant sway frequency. docs/scene-format.md (the command), docs/physics.md.
 #include <algorithm>
 #include <chrono>
 #include <cmath>

@@ -11,6 +11,7 @@
 #include "imgui_impl_opengl3.h"
 
 #include <algorithm>
+#include <set>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -275,7 +276,14 @@ bool Viewer::wind_panel() {
     w.spectrum = spectrum == 1 ? WindSpectrum::Custom : WindSpectrum::Kolmogorov;
     changed = true;
   }
+  // Only the custom spectrum reads persistence (Kolmogorov fixes it from lacunarity).
+  ImGui::BeginDisabled(w.spectrum != WindSpectrum::Custom);
   changed |= slider_double("persistence", w.persistence, 0.01, 1.0);
+  ImGui::EndDisabled();
+  if (w.spectrum != WindSpectrum::Custom) {
+    ImGui::SameLine();
+    ImGui::TextDisabled("(%.3f)", w.effective_persistence());
+  }
   changed |= slider_double("loop period (s, 0 off)", w.loop_period, 0.0, 600.0);
   if (ImGui::TreeNode("paper v(t)")) {
     changed |= slider_double("A amplitude (m/s)", w.paper_amplitude, 0.0, 30.0);
@@ -332,14 +340,19 @@ bool Viewer::solver_panel() {
 }
 
 void Viewer::draw_panels() {
+  // The panel: 28 % of the window wide (290 .. 420 px), never taller than the window
+  // (it scrolls), sections folded but the first, so the scene stays in view.
+  const ImVec2 display = ImGui::GetIO().DisplaySize;
+  const float panel_w = std::clamp(0.28f * display.x, 290.0f, 420.0f);
   ImGui::SetNextWindowPos(ImVec2(8, 8), ImGuiCond_FirstUseEver);
-  ImGui::SetNextWindowSize(ImVec2(430, ImGui::GetIO().DisplaySize.y - 16), ImGuiCond_FirstUseEver);
+  ImGui::SetNextWindowSize(ImVec2(panel_w, std::min(display.y - 16.0f, 520.0f)), ImGuiCond_FirstUseEver);
+  ImGui::SetNextWindowSizeConstraints(ImVec2(220.0f, 120.0f), ImVec2(std::max(220.0f, 0.6f * display.x), std::max(120.0f, display.y - 16.0f)));
   ImGui::Begin("treesway");
-  ImGui::PushItemWidth(-190);  // room for the labels
+  ImGui::PushItemWidth(ImGui::GetWindowWidth() * 0.45f);  // the rest for the labels
   bool changed = false;
   if (ImGui::CollapsingHeader("Species", ImGuiTreeNodeFlags_DefaultOpen)) changed |= species_panel();
-  if (ImGui::CollapsingHeader("Wind", ImGuiTreeNodeFlags_DefaultOpen)) changed |= wind_panel();
-  if (ImGui::CollapsingHeader("Solver and time", ImGuiTreeNodeFlags_DefaultOpen)) {
+  if (ImGui::CollapsingHeader("Wind")) changed |= wind_panel();
+  if (ImGui::CollapsingHeader("Solver and time")) {
     changed |= solver_panel();
     ImGui::SliderFloat("time scale", &time_scale_, 0.0f, 4.0f);
     ImGui::Checkbox("pause (Space)", &paused_);
@@ -349,7 +362,7 @@ void Viewer::draw_panels() {
     if (ImGui::Button("restart")) rebuild();
     ImGui::Text("t = %.2f s", scene_ ? scene_->time() : 0.0);
   }
-  if (ImGui::CollapsingHeader("View", ImGuiTreeNodeFlags_DefaultOpen)) {
+  if (ImGui::CollapsingHeader("View")) {
     ImGui::Checkbox("bark", &draw_.bark);
     ImGui::SameLine();
     ImGui::Checkbox("leaves (L)", &draw_.leaves);
@@ -373,8 +386,9 @@ void Viewer::draw_panels() {
   if (changed) pending_rebuild_ = true;
 
   ImGuiIO& io = ImGui::GetIO();
-  ImGui::SetNextWindowPos(ImVec2(io.DisplaySize.x - 368, 8), ImGuiCond_FirstUseEver);
-  ImGui::SetNextWindowSize(ImVec2(360, 0), ImGuiCond_FirstUseEver);
+  const float live_w = std::clamp(0.3f * io.DisplaySize.x, 260.0f, 400.0f);
+  ImGui::SetNextWindowPos(ImVec2(io.DisplaySize.x - live_w - 8.0f, 8), ImGuiCond_FirstUseEver);
+  ImGui::SetNextWindowSize(ImVec2(live_w, 0), ImGuiCond_FirstUseEver);
   ImGui::Begin("live");
   char overlay[64];
   std::snprintf(overlay, sizeof overlay, "%.2f m/s", wind_hist_.latest());
@@ -385,8 +399,13 @@ void Viewer::draw_panels() {
                    static_cast<int>(tip_hist_.next), overlay, 0.0f, FLT_MAX, ImVec2(0, 60));
   const auto& s = renderer_->stats();
   ImGui::Text("fps %.1f   sim %.2f ms   draw %.2f ms", io.Framerate, sim_ms_, draw_ms_);
-  ImGui::Text("trees %zu  species %zu  segments %zu", s.trees, s.species, s.segments);
-  ImGui::Text("leaves %zu  triangles %zu  draw calls %zu", s.leaves, s.triangles, s.draw_calls);
+  // Species as the scene names them; the renderer's count is of distinct geometries
+  // (species x seed), e.g. 3 spruce variants and 3 pines are 2 species, 6 tree shapes.
+  std::set<std::string> species;
+  for (const auto& t : a_.desc.trees) species.insert(t.species);
+  ImGui::Text("trees %zu  species %zu  (%zu shapes)", s.trees, species.size(), s.species);
+  ImGui::Text("segments %zu  leaves %zu", s.segments, s.leaves);
+  ImGui::Text("triangles %zu  draw calls %zu", s.triangles, s.draw_calls);
   ImGui::TextDisabled("%s", render::Renderer::gl_description().c_str());
   ImGui::End();
 }
@@ -442,6 +461,13 @@ void Viewer::run() {
   ImGui::CreateContext();
   ImGui::GetIO().IniFilename = nullptr;  // no imgui.ini litter in the user's directory
   ImGui::StyleColorsDark();
+  {
+    // A slider prints its value over its grab: a slim, translucent grab keeps it readable.
+    ImGuiStyle& style = ImGui::GetStyle();
+    style.GrabMinSize = 6.0f;
+    style.Colors[ImGuiCol_SliderGrab].w = 0.45f;
+    style.Colors[ImGuiCol_SliderGrabActive].w = 0.65f;
+  }
   ImGui_ImplGlfw_InitForOpenGL(window_, true);
   ImGui_ImplOpenGL3_Init("#version 330 core");
   struct ImGuiGuard {

@@ -1,6 +1,6 @@
 // treesway simulate: runs a scene (or one preset tree) through the wind and reports how it
 // sways: a CSV time series, an SVG plot and a summary with the peak displacement of the tree's
-// top, the bend limit's share and the dominant sway frequency. docs/physics.md.
+// top, the bend limit's share and the dominant sway frequency. docs/scene-format.md (the command), docs/physics.md.
 #include <algorithm>
 #include <chrono>
 #include <cmath>

@@ -14,6 +14,7 @@
 #include "render_options.h"
 #include "treesway/core/error.h"
 #include "treesway/io/atomic_file.h"
+#include "treesway/render/crown_fill.h"
 #include "treesway/render/egl_context.h"
 #include "treesway/render/renderer.h"
 #include "treesway/render/scene_view.h"
@@ -31,6 +32,8 @@ struct RenderArgs {
   std::string size = "1280x720";
   std::string frames;  // "A:B"
   std::string solver;  // "", "beam" or "paper"
+  std::string background = "sky";  // "sky" or "transparent"
+  bool crown_fill = false;
   double duration = 5.0;
   double fps = 30.0;
   double time = 0.0;   // of a still
@@ -88,6 +91,14 @@ void run(const RenderArgs& a) {
     if (!a.frames.empty()) parse_frames(a.frames, total, first, end);
   }
 
+  if (a.background != "sky" && a.background != "transparent")
+    throw InputError(SourceLocation{"", 0, "--background"}, "'" + a.background + "'; allowed: sky, transparent");
+  const bool transparent = a.background == "transparent";
+  if (transparent && kind != OutputKind::Still && kind != OutputKind::PngSequence)
+    throw InputError(SourceLocation{"", 0, "--background"}, "transparent needs PNG output (a .png still or frames/%05d.png)");
+  if (a.crown_fill && !(transparent && kind == OutputKind::Still))
+    throw InputError(SourceLocation{"", 0, "--crown-fill"}, "needs --background transparent and a .png still");
+
   SceneDesc desc = a.src.load(a.limits);
   a.wind.apply(desc.wind);
   if (a.solver == "paper") desc.sim.solver = SolverKind::Paper;
@@ -133,6 +144,8 @@ void run(const RenderArgs& a) {
   draw.wireframe = a.wireframe;
   draw.skeleton = a.skeleton;
   draw.leaves = !a.no_leaves;
+  draw.transparent = transparent;
+  std::optional<CrownFill> fill;
 
   ProgressBar bar("render", "frames", !a.quiet);
   const size_t to_draw = static_cast<size_t>(end - first);
@@ -142,7 +155,8 @@ void run(const RenderArgs& a) {
       update_poses(renderer, scene);
       renderer.render(make_camera(a.look.camera, bounds, static_cast<double>(f) * frame_dt, static_cast<float>(width) / static_cast<float>(height)),
                       draw);
-      const Image img = renderer.read_pixels();
+      const Image img = transparent ? renderer.read_pixels_rgba() : renderer.read_pixels();
+      if (a.crown_fill) fill = render::crown_fill(img);
       if (video) video->write(img);
       else if (kind == OutputKind::PngSequence) write_png(frame_path(a.output, f), img);
       else write_png(a.output, img);
@@ -155,6 +169,9 @@ void run(const RenderArgs& a) {
   }
   if (video) video->finish();
   bar.finish();
+  if (fill)
+    std::printf("crown fill:      %.3f (%d rows of the upper 65 %% of the silhouette, rows %d..%d of %d)\n", fill->fill,
+                fill->rows, fill->top, fill->bottom, height);
   const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (!a.quiet)
     std::printf("wrote %s: frames %lld..%lld of %lld, %dx%d at %g fps, %zu trees, %.1f s (%s)\n", a.output.c_str(), first, end - 1,
@@ -189,6 +206,11 @@ RegisterCommand reg(50, [](CLI::App& root) {
   c->add_flag("--wireframe", args->wireframe, "Draw bark and leaves as wireframe");
   c->add_flag("--skeleton", args->skeleton, "Draw the segment skeleton over the tree");
   c->add_flag("--no-leaves", args->no_leaves, "Leave the leaves out");
+  c->add_option("--background", args->background,
+                "sky (sky and ground) or transparent (the trees alone, PNG with alpha; PNG output only)")
+      ->capture_default_str();
+  c->add_flag("--crown-fill", args->crown_fill,
+              "Print the crown fill of the still (needs --background transparent; docs/rendering.md)");
   c->add_flag("-q,--quiet", args->quiet, "No progress bar or summary");
   c->callback([args] {
     std::signal(SIGPIPE, SIG_IGN);  // a dead ffmpeg must give an error message, not kill us

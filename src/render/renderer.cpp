@@ -759,13 +759,14 @@ void Renderer::render(const Camera& camera, const DrawOptions& draw) {
   glBindFramebuffer(GL_FRAMEBUFFER, m.msaa_fbo);
   glViewport(0, 0, m.options.width, m.options.height);
   if (m.samples > 1) glEnable(GL_MULTISAMPLE);
-  glClearColor(m.lighting.sky_horizon.x, m.lighting.sky_horizon.y, m.lighting.sky_horizon.z, 1.0f);
+  if (draw.transparent) glClearColor(0.0f, 0.0f, 0.0f, 0.0f);
+  else glClearColor(m.lighting.sky_horizon.x, m.lighting.sky_horizon.y, m.lighting.sky_horizon.z, 1.0f);
   glDepthMask(GL_TRUE);
   glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
   glActiveTexture(GL_TEXTURE4);
   glBindTexture(GL_TEXTURE_2D, m.shadow_tex);
 
-  if (draw.sky) {
+  if (draw.sky && !draw.transparent) {
     glDisable(GL_DEPTH_TEST);
     m.bind_common(m.sky, view_proj, light_vp, camera.eye, false);
     m.sky.set("u_inv_view_proj", glm::inverse(view_proj));
@@ -775,7 +776,7 @@ void Renderer::render(const Camera& camera, const DrawOptions& draw) {
   }
   glEnable(GL_DEPTH_TEST);
   glDepthFunc(GL_LESS);
-  if (draw.ground) {
+  if (draw.ground && !draw.transparent) {
     m.bind_common(m.ground, view_proj, light_vp, camera.eye, shadows);
     glBindVertexArray(m.ground_vao);
     glDrawArrays(GL_TRIANGLES, 0, 6);
@@ -810,16 +811,19 @@ void Renderer::render(const Camera& camera, const DrawOptions& draw) {
   check_gl("render");
 }
 
-Image Renderer::read_pixels() const {
+Image Renderer::read_pixels() const { return read_pixels_channels(3); }
+Image Renderer::read_pixels_rgba() const { return read_pixels_channels(4); }
+
+Image Renderer::read_pixels_channels(int channels) const {
   const auto& m = *impl_;
-  Image img(m.options.width, m.options.height, 3);
+  Image img(m.options.width, m.options.height, channels);
   std::vector<uint8_t> raw(img.pixels.size());
   glBindFramebuffer(GL_READ_FRAMEBUFFER, m.resolve_fbo);
   glPixelStorei(GL_PACK_ALIGNMENT, 1);
-  glReadPixels(0, 0, m.options.width, m.options.height, GL_RGB, GL_UNSIGNED_BYTE, raw.data());
+  glReadPixels(0, 0, m.options.width, m.options.height, channels == 4 ? GL_RGBA : GL_RGB, GL_UNSIGNED_BYTE, raw.data());
   glBindFramebuffer(GL_READ_FRAMEBUFFER, 0);
   check_gl("read_pixels");
-  const size_t row = static_cast<size_t>(m.options.width) * 3;
+  const size_t row = static_cast<size_t>(m.options.width) * static_cast<size_t>(channels);
   for (int y = 0; y < m.options.height; ++y)
     std::memcpy(img.at(0, y), &raw[static_cast<size_t>(m.options.height - 1 - y) * row], row);
   return img;

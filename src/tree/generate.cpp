@@ -1,4 +1,4 @@
-// generate_tree: the IFS skeleton, then leaves on the terminal branches.
+// generate_tree: the IFS skeleton, then leaves on the leaf-bearing wood and its short shoots.
 #include <algorithm>
 #include <cmath>
 
@@ -21,82 +21,240 @@ void validate_leaves(const LeafParams& l) {
   require_range(l.phyllotaxis_deg, -360.0, 360.0, "leaves.phyllotaxis", none, "deg");
   require_range(l.twist_variation_deg, 0.0, 180.0, "leaves.twist_variation", none, "deg");
   require_range(l.tint_variation, 0.0, 1.0, "leaves.tint_variation");
+  require_range(l.max_radius, 0.0, 0.5, "leaves.max_radius", none, "m");
+  require_range(l.pipe_ratio, 0.0, 10.0, "leaves.pipe_ratio", none, "m^2/cm^2");
 }
 
-constexpr uint64_t kLeafCountSalt = 0x1EAFC0u, kLeafPlaceSalt = 0x1EAF91u;
+void validate_shoots(const ShootParams& s) {
+  const SourceLocation none;
+  require_range(s.spacing, 0.0, 10.0, "shoots.spacing", none, "m");
+  require_range(s.length, 0.001, 2.0, "shoots.length", none, "m");
+  require_range(s.length_variation, 0.0, 0.9, "shoots.length_variation");
+  require_range(s.angle_deg, 0.0, 180.0, "shoots.angle", none, "deg");
+  require_range(s.angle_variation_deg, 0.0, 90.0, "shoots.angle_variation", none, "deg");
+  require_range(s.divergence_deg, -360.0, 360.0, "shoots.divergence", none, "deg");
+  require_range(s.gravitropism_deg, -180.0, 180.0, "shoots.gravitropism", none, "deg");
+  require_range(s.leaves, 1, 100, "shoots.leaves");
+  require_range(s.leaf_spread_deg, 0.0, 180.0, "shoots.leaf_spread", none, "deg");
+}
 
-/// Leaves along each terminal branch, spaced evenly from `start` to the tip with jitter,
-/// turning by the phyllotaxis angle from one to the next (Prusinkiewicz & Lindenmayer,
-/// "The Algorithmic Beauty of Plants", 1990, ch. 4: the divergence angle of spiral
-/// phyllotaxis; 137.5 deg is the golden angle). Each leaf is the shared model of skeleton.h
-/// turned so its blade leaves the branch at `angle` from the axis, outward, and scaled.
-void grow_leaves(const LeafParams& l, uint64_t seed, const Limits& limits, Tree& tree) {
-  const Skeleton& sk = tree.skeleton;
-  std::vector<uint32_t> per_branch(sk.branches.size(), 0);
-  size_t total = 0;
-  for (size_t b = 0; b < sk.branches.size(); ++b) {
-    const Branch& br = sk.branches[b];
-    if (!br.terminal) continue;
-    if (l.count > 0) {
-      per_branch[b] = uint32_t(l.count);
-    } else {
-      float len = 0.0f;
-      for (int i = 0; i < br.segment_count; ++i) len += sk.length[size_t(br.first_segment + i)];
-      // Random rounding keeps the expected count exact for short twigs (density * length < 1).
-      Pcg32 rng(mix_seed(seed ^ kLeafCountSalt, b));
-      const float want = l.density * len * (1.0f - l.start);
-      per_branch[b] = uint32_t(std::floor(want + rng.uniform()));
+constexpr uint64_t kLeafCountSalt = 0x1EAFC0u, kLeafPlaceSalt = 0x1EAF91u, kShootPlaceSalt = 0x5400751u;
+constexpr float kDeg = kPiF / 180.0f;
+
+/// The leaf-bearing part of segment i (0-based along its branch of s segments): it bears
+/// from fraction lo (of the segment) to its tip; lo = 1 bears nothing. Terminal branches bear
+/// from `start` to their tip, and every segment no thicker than `max_radius` bears whole.
+float bearing_from(const LeafParams& l, const Skeleton& sk, const Branch& br, int i) {
+  const auto s = size_t(br.first_segment + i);
+  if (l.max_radius > 0.0f && 0.5f * (sk.radius_base[s] + sk.radius_tip[s]) <= l.max_radius) return 0.0f;
+  if (!br.terminal) return 1.0f;
+  return std::clamp(l.start * float(br.segment_count) - float(i), 0.0f, 1.0f);
+}
+
+/// Where the k-th of `count` evenly spaced (jittered) items falls along a branch's
+/// leaf-bearing wood: its segment and the fraction along that segment.
+struct BearingSpan {
+  std::vector<float> lo;  // per segment of the branch
+  float total = 0.0f;     // in segment lengths
+  void locate(float u, int& seg, float& f) const {
+    // u in [0, total): walk the bearing parts of the segments.
+    for (size_t i = 0; i < lo.size(); ++i) {
+      const float part = 1.0f - lo[i];
+      if (part <= 0.0f) continue;
+      if (u < part || i + 1 == lo.size()) {
+        seg = int(i);
+        f = std::clamp(lo[i] + u, lo[i], 1.0f);
+        return;
+      }
+      u -= part;
     }
-    total += per_branch[b];
+    seg = int(lo.size()) - 1;
+    f = 1.0f;
+  }
+};
+
+/// A leaf placed in a carrier frame (the segment's, or a short shoot's within it): blade
+/// leaving the carrier's axis at `alpha` (rad), outward along `azimuth`, offset `r` from
+/// the axis at height `z`.
+void place_leaf(const LeafParams& l, Pcg32& rng, const Quat& carrier, Vec3 origin, float r, float z, float azimuth,
+                float alpha, Vec3& position, Quat& rotation) {
+  const Vec3 radial(std::cos(azimuth), std::sin(azimuth), 0.0f);
+  const Vec3 tangent(-radial.y, radial.x, 0.0f);
+  const Vec3 blade = std::sin(alpha) * radial + std::cos(alpha) * Vec3(0.0f, 0.0f, 1.0f);
+  // Leaf frame columns: width (x) along the tangent, blade (y), face normal (z) = x cross y.
+  const Mat3 m(tangent, blade, glm::cross(tangent, blade));
+  const Quat twist = glm::angleAxis(l.twist_variation_deg * kDeg * rng.symmetric(), Vec3(0.0f, 1.0f, 0.0f));
+  position = origin + carrier * (r * radial + Vec3(0.0f, 0.0f, z));
+  rotation = glm::normalize(carrier * glm::quat_cast(m) * twist);
+}
+
+/// Pipe model (Shinozaki, Yoda, Hozumi & Kira 1964, Jpn. J. Ecol. 14: 97-105): the wood
+/// cross-section at a point is proportional to the leaf area it supplies beyond that point.
+/// Each segment is thickened to at least the radius whose cross-section carries its distal
+/// leaf area at `ratio` m^2 of leaf per cm^2 of wood; the leaves move out with the bark.
+void apply_pipe_model(float ratio, Tree& tree, const std::vector<Vec3>& leaf_radial, const std::vector<float>& leaf_f) {
+  Skeleton& sk = tree.skeleton;
+  const Leaves& lv = tree.leaves;
+  const size_t n = sk.size();
+  std::vector<double> own(n, 0.0), tip(n, 0.0);
+  for (size_t i = 0; i < lv.count(); ++i) {
+    const double len = lv.size[i];
+    own[size_t(lv.segment[i])] += 0.25 * kPi * 0.5 * len * len;  // the solvers' blade area (beam_solver.cpp)
+  }
+  std::vector<float> old_base = sk.radius_base, old_tip = sk.radius_tip;
+  const double per_m2 = 1.0 / (double(ratio) * 1e4 * kPi);  // r^2 = A_leaf / (ratio * 1e4 cm^2/m^2) / pi
+  for (size_t k = n; k-- > 0;) {
+    const double base = tip[k] + own[k];
+    if (sk.parent[k] >= 0) tip[size_t(sk.parent[k])] += base;
+    sk.radius_base[k] = std::max(sk.radius_base[k], float(std::sqrt(base * per_m2)));
+    sk.radius_tip[k] = std::max(sk.radius_tip[k], float(std::sqrt(tip[k] * per_m2)));
+  }
+  Leaves& out = tree.leaves;
+  for (size_t i = 0; i < out.count(); ++i) {
+    const auto s = size_t(out.segment[i]);
+    const float f = leaf_f[i];
+    const float r0 = old_base[s] + (old_tip[s] - old_base[s]) * f;
+    const float r1 = sk.radius_base[s] + (sk.radius_tip[s] - sk.radius_base[s]) * f;
+    out.position[i] += leaf_radial[i] * (r1 - r0);
+  }
+}
+
+/// Leaves along the leaf-bearing wood of every branch (bearing_from), spaced evenly with
+/// jitter, turning by the phyllotaxis angle from one to the next (Prusinkiewicz &
+/// Lindenmayer, "The Algorithmic Beauty of Plants", 1990, ch. 4: the divergence angle of
+/// spiral phyllotaxis; 137.5 deg is the golden angle); then the short shoots of [shoots]
+/// along the same wood, each with its cluster of leaves. Each leaf is the shared model of
+/// skeleton.h turned so its blade leaves its carrier at `angle` from the axis, outward.
+void grow_leaves(const LeafParams& l, const ShootParams& sh, uint64_t seed, const Limits& limits, Tree& tree) {
+  const Skeleton& sk = tree.skeleton;
+  const size_t nb = sk.branches.size();
+  std::vector<uint32_t> per_branch(nb, 0), shoots_of(nb, 0);
+  std::vector<BearingSpan> span(nb);
+  size_t total = 0;
+  for (size_t b = 0; b < nb; ++b) {
+    const Branch& br = sk.branches[b];
+    BearingSpan& sp = span[b];
+    sp.lo.resize(size_t(br.segment_count));
+    for (int i = 0; i < br.segment_count; ++i) {
+      sp.lo[size_t(i)] = bearing_from(l, sk, br, i);
+      sp.total += 1.0f - sp.lo[size_t(i)];
+    }
+    if (sp.total <= 0.0f) continue;
+    const float seg_len = sk.length[size_t(br.first_segment)];
+    const float len = sp.total * seg_len;
+    // Random rounding keeps the expected count exact for short twigs (density * length < 1).
+    Pcg32 rng(mix_seed(seed ^ kLeafCountSalt, b));
+    if (l.count > 0) {
+      per_branch[b] = br.terminal ? uint32_t(l.count) : 0;
+      (void)rng.uniform();
+    } else {
+      per_branch[b] = uint32_t(std::floor(l.density * len + rng.uniform()));
+    }
+    if (sh.spacing > 0.0f) shoots_of[b] = uint32_t(std::floor(len / sh.spacing + rng.uniform()));
+    total += per_branch[b] + size_t(shoots_of[b]) * size_t(sh.leaves);
   }
   if (total > limits.max_leaves)
     throw InputError("this tree would have " + std::to_string(total) + " leaves, more than the limit of " +
                      std::to_string(limits.max_leaves) +
-                     " (raise it with --max-leaves, or lower leaves.count / leaves.density in the tree file)");
+                     " (raise it with --max-leaves, or lower leaves.density, leaves.max_radius or raise "
+                     "shoots.spacing in the tree file)");
   Leaves& lv = tree.leaves;
   lv.resize(total);
-  constexpr float kDeg = kPiF / 180.0f;
+  const bool pipe = l.pipe_ratio > 0.0f;
+  std::vector<Vec3> leaf_radial(pipe ? total : 0);
+  std::vector<float> leaf_f(pipe ? total : 0);
+  const Quat identity(1.0f, 0.0f, 0.0f, 0.0f);
   size_t n = 0;
-  for (size_t b = 0; b < sk.branches.size(); ++b) {
-    const uint32_t count = per_branch[b];
-    if (count == 0) continue;
+  auto finish_leaf = [&](size_t s, float f, Vec3 radial_dir, Pcg32& rng) {
+    lv.segment[n] = int32_t(s);
+    lv.size[n] = l.size * (1.0f + l.size_variation * rng.symmetric());
+    lv.tint[n] = l.tint_variation * rng.symmetric();
+    lv.phase[n] = rng.uniform();
+    if (pipe) {
+      leaf_radial[n] = radial_dir;
+      leaf_f[n] = f;
+    }
+    ++n;
+  };
+  for (size_t b = 0; b < nb; ++b) {
     const Branch& br = sk.branches[b];
-    Pcg32 rng(mix_seed(seed ^ kLeafPlaceSalt, b));
-    float azimuth = rng.uniform() * 2.0f * kPiF;
-    for (uint32_t k = 0; k < count; ++k, ++n) {
-      const float jitter = 0.4f * rng.symmetric();
-      const float t = std::clamp(l.start + (1.0f - l.start) * (float(k) + 0.5f + jitter) / float(count), 0.0f, 1.0f);
-      const float ts = t * float(br.segment_count);
-      const int seg = std::clamp(int(ts), 0, br.segment_count - 1);
-      const auto s = size_t(br.first_segment + seg);
-      const float f = std::clamp(ts - float(seg), 0.0f, 1.0f);
-      const float r = sk.radius_base[s] + (sk.radius_tip[s] - sk.radius_base[s]) * f;
-      azimuth += l.phyllotaxis_deg * kDeg;
-      const Vec3 radial(std::cos(azimuth), std::sin(azimuth), 0.0f);
-      const Vec3 tangent(-radial.y, radial.x, 0.0f);
-      const float alpha = std::clamp(l.angle_deg + l.angle_variation_deg * rng.symmetric(), 0.0f, 180.0f) * kDeg;
-      const Vec3 blade = std::sin(alpha) * radial + std::cos(alpha) * Vec3(0.0f, 0.0f, 1.0f);
-      // Leaf frame columns: width (x) along the tangent, blade (y), face normal (z) = x cross y.
-      const Mat3 m(tangent, blade, glm::cross(tangent, blade));
-      const Quat twist = glm::angleAxis(l.twist_variation_deg * kDeg * rng.symmetric(), Vec3(0.0f, 1.0f, 0.0f));
-      lv.segment[n] = int32_t(s);
-      lv.position[n] = r * radial + Vec3(0.0f, 0.0f, f * sk.length[s]);
-      lv.rotation[n] = glm::normalize(glm::quat_cast(m) * twist);
-      lv.size[n] = l.size * (1.0f + l.size_variation * rng.symmetric());
-      lv.tint[n] = l.tint_variation * rng.symmetric();
-      lv.phase[n] = rng.uniform();
+    const BearingSpan& sp = span[b];
+    // Along the wood itself.
+    if (const uint32_t count = per_branch[b]; count > 0) {
+      Pcg32 rng(mix_seed(seed ^ kLeafPlaceSalt, b));
+      float azimuth = rng.uniform() * 2.0f * kPiF;
+      for (uint32_t k = 0; k < count; ++k) {
+        const float jitter = 0.4f * rng.symmetric();
+        const float u = std::clamp(sp.total * (float(k) + 0.5f + jitter) / float(count), 0.0f, sp.total);
+        int seg = 0;
+        float f = 0.0f;
+        sp.locate(u, seg, f);
+        const auto s = size_t(br.first_segment + seg);
+        const float r = sk.radius_base[s] + (sk.radius_tip[s] - sk.radius_base[s]) * f;
+        azimuth += l.phyllotaxis_deg * kDeg;
+        const float alpha = std::clamp(l.angle_deg + l.angle_variation_deg * rng.symmetric(), 0.0f, 180.0f) * kDeg;
+        place_leaf(l, rng, identity, Vec3(0.0f), r, f * sk.length[s], azimuth, alpha, lv.position[n], lv.rotation[n]);
+        finish_leaf(s, f, Vec3(std::cos(azimuth), std::sin(azimuth), 0.0f), rng);
+      }
+    }
+    // Short shoots: the last IFS level, each a map of the base cylinder onto a short axis
+    // leaving the segment at `angle`, carried rigidly by the segment.
+    if (const uint32_t count = shoots_of[b]; count > 0) {
+      Pcg32 rng(mix_seed(seed ^ kShootPlaceSalt, b));
+      float azimuth = rng.uniform() * 2.0f * kPiF;
+      for (uint32_t k = 0; k < count; ++k) {
+        const float jitter = 0.45f * rng.symmetric();
+        const float u = std::clamp(sp.total * (float(k) + 0.5f + jitter) / float(count), 0.0f, sp.total);
+        int seg = 0;
+        float f = 0.0f;
+        sp.locate(u, seg, f);
+        const auto s = size_t(br.first_segment + seg);
+        const float r = sk.radius_base[s] + (sk.radius_tip[s] - sk.radius_base[s]) * f;
+        azimuth += sh.divergence_deg * kDeg;
+        const float a = std::clamp(sh.angle_deg + sh.angle_variation_deg * rng.symmetric(), 0.0f, 180.0f) * kDeg;
+        const Vec3 radial(std::cos(azimuth), std::sin(azimuth), 0.0f);
+        // Shoot frame in the segment's frame: Rz(azimuth) Rx'(a) turns +z to the shoot axis.
+        Quat q = glm::angleAxis(a, Vec3(-radial.y, radial.x, 0.0f)) * glm::angleAxis(azimuth, Vec3(0.0f, 0.0f, 1.0f));
+        if (sh.gravitropism_deg != 0.0f) {
+          // Turn toward world up (or down), expressed in the segment's frame.
+          const Vec3 up = glm::conjugate(sk.rotation[s]) * Vec3(0.0f, 0.0f, 1.0f);
+          Vec3 target = sh.gravitropism_deg > 0.0f ? up : -up;
+          const Vec3 axis = q * Vec3(0.0f, 0.0f, 1.0f);
+          const Vec3 c = glm::cross(axis, target);
+          const float sn = glm::length(c);
+          if (sn > 1e-6f) {
+            const float full = std::atan2(sn, glm::dot(axis, target));
+            q = glm::normalize(glm::angleAxis(std::min(std::abs(sh.gravitropism_deg) * kDeg, full), c / sn) * q);
+          }
+        }
+        const Vec3 base = r * radial + Vec3(0.0f, 0.0f, f * sk.length[s]);
+        const float len = sh.length * (1.0f + sh.length_variation * rng.symmetric());
+        float leaf_az = rng.uniform() * 2.0f * kPiF;
+        for (int j = 0; j < sh.leaves; ++j) {
+          // Spread over the shoot's outer half, the last leaf at its tip.
+          const float along = len * (sh.leaves > 1 ? 0.5f + 0.5f * float(j) / float(sh.leaves - 1) : 1.0f);
+          leaf_az += l.phyllotaxis_deg * kDeg;
+          const float alpha =
+              std::clamp(sh.leaf_spread_deg + l.angle_variation_deg * rng.symmetric(), 0.0f, 180.0f) * kDeg;
+          place_leaf(l, rng, q, base, 0.0f, along, leaf_az, alpha, lv.position[n], lv.rotation[n]);
+          finish_leaf(s, f, radial, rng);
+        }
+      }
     }
   }
+  TREESWAY_CHECK(n == total, "leaf count disagrees with the placement");
+  if (pipe) apply_pipe_model(l.pipe_ratio, tree, leaf_radial, leaf_f);
 }
 
 }  // namespace
 
 Tree generate_tree(const TreeParams& params, uint64_t seed, const Limits& limits) {
   validate_leaves(params.leaves);
+  validate_shoots(params.shoots);
   Tree tree;
   tree.seed = seed;
   ifs::grow_skeleton(params.ifs, seed, limits, tree.skeleton);
-  grow_leaves(params.leaves, seed, limits, tree);
+  grow_leaves(params.leaves, params.shoots, seed, limits, tree);
   return tree;
 }
 

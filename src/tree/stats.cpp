@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <vector>
 
 namespace treesway {
 
@@ -62,6 +63,49 @@ TreeStats tree_stats(const Tree& tree, bool crossed_leaves, const BarkMeshOption
                     (st.bark_vertices + st.leaf_vertices) * sizeof(MeshVertex) +
                     (st.bark_triangles + st.leaf_triangles) * 3 * sizeof(uint32_t);
   return st;
+}
+
+FoliageStats foliage_stats(const Tree& tree, float leaf_aspect) {
+  const Skeleton& sk = tree.skeleton;
+  const Leaves& lv = tree.leaves;
+  FoliageStats f;
+  std::vector<glm::dvec2> pts;
+  pts.reserve(2 * lv.count());
+  for (size_t i = 0; i < lv.count(); ++i) {
+    const double size = lv.size[i];
+    f.leaf_area_m2 += 0.25 * kPi * double(leaf_aspect) * size * size;
+    const auto s = size_t(lv.segment[i]);
+    const Vec3 stalk = sk.base[s] + sk.rotation[s] * lv.position[i];
+    const Vec3 tip = stalk + sk.rotation[s] * (lv.rotation[i] * Vec3(0.0f, lv.size[i], 0.0f));
+    pts.emplace_back(stalk.x, stalk.y);
+    pts.emplace_back(tip.x, tip.y);
+  }
+  if (pts.size() < 3) return f;
+  // Convex hull by Andrew's monotone chain, then its area by the shoelace formula.
+  std::sort(pts.begin(), pts.end(), [](const glm::dvec2& a, const glm::dvec2& b) { return a.x < b.x || (a.x == b.x && a.y < b.y); });
+  auto cross = [](const glm::dvec2& o, const glm::dvec2& a, const glm::dvec2& b) {
+    return (a.x - o.x) * (b.y - o.y) - (a.y - o.y) * (b.x - o.x);
+  };
+  std::vector<glm::dvec2> hull(2 * pts.size());
+  size_t k = 0;
+  for (size_t i = 0; i < pts.size(); ++i) {
+    while (k >= 2 && cross(hull[k - 2], hull[k - 1], pts[i]) <= 0.0) --k;
+    hull[k++] = pts[i];
+  }
+  for (size_t i = pts.size() - 1, t = k + 1; i-- > 0;) {
+    while (k >= t && cross(hull[k - 2], hull[k - 1], pts[i]) <= 0.0) --k;
+    hull[k++] = pts[i];
+  }
+  hull.resize(k - 1);
+  double area = 0.0;
+  for (size_t i = 0; i < hull.size(); ++i) {
+    const glm::dvec2& a = hull[i];
+    const glm::dvec2& b = hull[(i + 1) % hull.size()];
+    area += a.x * b.y - a.y * b.x;
+  }
+  f.crown_projected_area_m2 = 0.5 * std::abs(area);
+  f.crown_lai = f.crown_projected_area_m2 > 0.0 ? f.leaf_area_m2 / f.crown_projected_area_m2 : 0.0;
+  return f;
 }
 
 }  // namespace treesway

@@ -93,6 +93,21 @@ void read_leaves(config::Table& t, LeafParams& l) {
   l.twist_variation_deg = float(t.number("twist_variation", l.twist_variation_deg, 0.0, 180.0, "deg"));
   l.tint_variation = float(t.number("tint_variation", l.tint_variation, 0.0, 1.0));
   l.color = t.vec3("color", l.color, 0.0, 1.0);
+  l.max_radius = float(t.number("max_radius", l.max_radius, 0.0, 0.5, "m"));
+  l.pipe_ratio = float(t.number("pipe_ratio", l.pipe_ratio, 0.0, 10.0, "m^2/cm^2"));
+  t.finish();
+}
+
+void read_shoots(config::Table& t, ShootParams& s) {
+  s.spacing = float(t.number("spacing", s.spacing, 0.0, 10.0, "m"));
+  s.length = float(t.number("length", s.length, 0.001, 2.0, "m"));
+  s.length_variation = float(t.number("length_variation", s.length_variation, 0.0, 0.9));
+  s.angle_deg = float(t.number("angle", s.angle_deg, 0.0, 180.0, "deg"));
+  s.angle_variation_deg = float(t.number("angle_variation", s.angle_variation_deg, 0.0, 90.0, "deg"));
+  s.divergence_deg = float(t.number("divergence", s.divergence_deg, -360.0, 360.0, "deg"));
+  s.gravitropism_deg = float(t.number("gravitropism", s.gravitropism_deg, -180.0, 180.0, "deg"));
+  s.leaves = t.integer("leaves", s.leaves, 1, 100);
+  s.leaf_spread_deg = float(t.number("leaf_spread", s.leaf_spread_deg, 0.0, 180.0, "deg"));
   t.finish();
 }
 
@@ -126,6 +141,7 @@ TreeParams parse_tree_params(const std::string& text, const std::string& source_
     read_map(maps[i], i, p.ifs.maps.back());
   }
   if (auto t = root.table("leaves")) read_leaves(*t, p.leaves);
+  if (auto t = root.table("shoots")) read_shoots(*t, p.shoots);
   if (auto t = root.table("wood")) read_wood(*t, p.wood);
   root.finish();
   ifs::check_contraction(p.ifs);

@@ -54,6 +54,9 @@ struct DrawOptions {
   bool bark = true, leaves = true, ground = true, sky = true, shadows = true;
   bool wireframe = false;  ///< bark and leaves as lines
   bool skeleton = false;   ///< segment axes drawn over everything
+  /// No sky and no ground: the background is cleared to alpha 0, so read_pixels_rgba gives
+  /// the trees alone with their coverage in alpha (crown fill, compositing).
+  bool transparent = false;
 };
 
 /// How a species looks beyond its geometry.
@@ -112,6 +115,8 @@ class Renderer {
   void render(const Camera& camera, const DrawOptions& draw = {});
   /// The last frame as RGB, rows top to bottom. Waits for the GL to finish.
   Image read_pixels() const;
+  /// The last frame as RGBA (alpha 0 where nothing was drawn with DrawOptions::transparent).
+  Image read_pixels_rgba() const;
   /// Copies the last frame onto framebuffer `fbo` (0 = the window) of size w x h.
   void blit_to(unsigned fbo, int w, int h) const;
 
@@ -122,6 +127,7 @@ class Renderer {
   static std::string gl_description();
 
  private:
+  Image read_pixels_channels(int channels) const;
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };

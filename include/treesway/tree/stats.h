@@ -24,6 +24,22 @@ inline constexpr float kBreastHeight = 1.3f;
 /// Diameter of the trunk (branch 0) where it crosses z = height; 0 when it does not.
 float trunk_diameter_at(const Skeleton& skeleton, float height);
 
+/// The foliage in the figures ecologists use (docs/tree-format.md "Foliage of the presets").
+struct FoliageStats {
+  /// One-sided leaf area, m^2: each blade taken as the ellipse inscribed in its card,
+  /// pi / 4 * aspect * size^2 (a conifer's card: the silhouette of its needle shoot).
+  double leaf_area_m2 = 0.0;
+  /// Crown projection area, m^2: the convex hull of all leaves (stalks and blade tips)
+  /// seen from above, the crown projection of forest mensuration.
+  double crown_projected_area_m2 = 0.0;
+  /// Crown leaf area index: leaf_area_m2 / crown_projected_area_m2 (0 without leaves).
+  double crown_lai = 0.0;
+};
+
+/// Foliage figures of `tree`, whose leaves have blade width / length `leaf_aspect`
+/// (TreeParams::leaves.aspect).
+FoliageStats foliage_stats(const Tree& tree, float leaf_aspect);
+
 /// Figures for `tree` with the default mesh options (the crossed flag picks the leaf model).
 TreeStats tree_stats(const Tree& tree, bool crossed_leaves, const BarkMeshOptions& bark = {});
 

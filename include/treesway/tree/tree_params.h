@@ -15,7 +15,9 @@
 
 namespace treesway {
 
-/// Leaves on the terminal branches (docs/tree-format.md, [leaves]).
+/// Leaves on the leaf-bearing wood (docs/tree-format.md, [leaves]): the terminal branches,
+/// and with `max_radius` > 0 every segment thinner than it (the shoots of the last few years
+/// that real trees carry leaves or needles on, not only the outermost twigs).
 struct LeafParams {
   int count = 0;                 ///< leaves per terminal branch; 0: use density
   float density = 20.0f;         ///< leaves per metre of terminal branch (when count = 0)
@@ -35,6 +37,32 @@ struct LeafParams {
   /// shoot axis), so it weighs several times a broad leaf's blade. 0: use the scene's
   /// [sim] leaf_areal_density. Allowed [0, 5]. The beam solver adds it to the mass matrix.
   float areal_density = 0.0f;
+  /// Leaf-bearing wood: leaves also grow on every segment whose mean radius is at most this,
+  /// m (`leaves.max_radius`). 0: the terminal branches only. Allowed [0, 0.5].
+  float max_radius = 0.0f;
+  /// Pipe model (Shinozaki et al. 1964): leaf area carried per cross-section area of the wood
+  /// that carries it, m^2 of leaf per cm^2 of wood (`leaves.pipe_ratio`). > 0 thickens every
+  /// segment to at least the radius whose cross-section carries the leaf area beyond it, so
+  /// twigs that bear many leaves are as stout as real ones. 0: off. Allowed [0, 10].
+  float pipe_ratio = 0.0f;
+};
+
+/// Leaf-bearing short shoots (`[shoots]`, docs/tree-format.md): the IFS's last level, one
+/// short shoot every `spacing` metres along the leaf-bearing wood, each carrying a cluster of
+/// `leaves` leaves (oak and birch spur shoots, a conifer's lateral needle shoots). They are
+/// too short and stiff to sway on their own (a 5 cm shoot of 2 mm bends (L_twig / L)^3 less
+/// than its twig), so they ride rigidly on their carrying segment: no skeleton segments of
+/// their own, and their leaves load that segment.
+struct ShootParams {
+  float spacing = 0.0f;           ///< m between shoots along the wood; 0: no short shoots
+  float length = 0.05f;           ///< m
+  float length_variation = 0.3f;  ///< +- fraction
+  float angle_deg = 50.0f;        ///< from the carrying segment's axis
+  float angle_variation_deg = 15.0f;
+  float divergence_deg = 137.5f;  ///< azimuth step from shoot to shoot
+  float gravitropism_deg = 0.0f;  ///< turn of the shoot toward +z (negative: hanging), deg
+  int leaves = 5;                 ///< leaves per shoot, spread over its outer half
+  float leaf_spread_deg = 60.0f;  ///< angle between each leaf's blade and the shoot's axis
 };
 
 struct TreeParams {
@@ -43,6 +71,7 @@ struct TreeParams {
   WoodParams wood;
   ifs::IfsParams ifs;       ///< pattern, depth, trunk, apex, branch maps
   LeafParams leaves;
+  ShootParams shoots;
   Vec3 bark_color{0.35f, 0.27f, 0.20f};  ///< linear RGB 0..1
 };
 

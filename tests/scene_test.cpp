@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -323,10 +324,19 @@ TEST(PresetFrequency, EveryPresetInTheFieldRangeOfItsGroup) {
       if (sk.base[k].z <= 1.3f && sk.tip(k).z >= 1.3f) dbh_cm = 100.0f * (sk.radius_base[k] + sk.radius_tip[k]);
     ASSERT_GT(dbh_cm, 0.0f) << p.name;
     const double f = s.trunk_frequency_hz(0), a = f * h * h / dbh_cm;
-    std::printf("[scene] %-7s H %.1f m, DBH %.1f cm: f1 %.3f Hz, a = f H^2 / DBH = %.2f (band %.1f..%.1f)\n",
-                p.name.c_str(), h, dbh_cm, f, a, band->lo, band->hi);
+    // The conifers against the pooled regression of Moore & Maguire (2004, Trees 18:
+    // 195-203), 602 conifers of 8 species: f = 0.064 + 325 DBH / H^2 Hz (DBH, H in m).
+    const bool conifer = p.name == "spruce" || p.name == "pine";
+    const double f_mm = 0.064 + 325.0 * (dbh_cm / 100.0) / (double(h) * h);
+    std::printf("[scene] %-7s H %.1f m, DBH %.1f cm: f1 %.3f Hz, a = f H^2 / DBH = %.2f (band %.1f..%.1f); "
+                "Moore & Maguire %.3f Hz (%+.0f %%)\n",
+                p.name.c_str(), h, dbh_cm, f, a, band->lo, band->hi, f_mm, 100.0 * (f / f_mm - 1.0));
     EXPECT_GE(a, band->lo) << p.name;
     EXPECT_LE(a, band->hi) << p.name << ": f1 " << f << " Hz, H " << h << " m, DBH " << dbh_cm << " cm";
+    if (conifer) {
+      EXPECT_GE(f, 0.75 * f_mm) << p.name;
+      EXPECT_LE(f, 1.25 * f_mm) << p.name;
+    }
   }
 }
 
@@ -357,6 +367,36 @@ TEST(PresetBreeze, NoSegmentBendsMoreThan15DegreesAt5MetresPerSecond) {
     std::printf("[scene] %-7s steady 5 m/s: largest segment bend %.1f degrees (segment %zu, radius %.2f mm)\n",
                 p.name.c_str(), worst, worst_i, 1000.0 * sk.radius_tip[worst_i]);
     EXPECT_LE(worst, 15.0) << p.name << " segment " << worst_i;
+  }
+}
+
+// Beaufort's order (WMO): 5 small trees sway, 6 large branches move, 7 whole trees in
+// motion, 8 twigs break. Below force 7 no segment of any preset may reach the bend limit
+// (sim max_bend) in the default field wind: at force 6 (the strongest below 7; bends grow
+// with the wind), 20 s of the turbulent, gusty field after 5 s of start-up.
+TEST(PresetBeaufort, NoSegmentAtTheBendLimitBelowForce7) {
+  const bool sanitized = std::getenv("TREESWAY_SANITIZED") != nullptr;
+  const int settle = 5 * 30, steps = (sanitized ? 8 : 25) * 30;
+  for (const auto& p : list_presets()) {
+    SceneDesc d = scene_from_preset(p.name, 1);
+    apply_beaufort(d.wind, 6);
+    Scene s(d);
+    const Skeleton& sk = s.tree(0).skeleton;
+    const double limit = d.sim.max_bend_deg;
+    double worst = 0.0;
+    size_t worst_i = 0;
+    for (int k = 1; k <= steps; ++k) {
+      s.step(1.0 / 30.0, 2);
+      if (k < settle || k % 3) continue;
+      const Pose& pose = s.pose(0);
+      for (size_t i = 0; i < sk.size(); ++i) {
+        const double deg = degrees(segment_bend_rad(sk, pose, i));
+        if (deg > worst) worst = deg, worst_i = i;
+      }
+    }
+    std::printf("[scene] %-7s Beaufort 6 (%.1f m/s): largest segment bend %.1f degrees of the %.0f limit (segment %zu, radius %.2f mm)\n",
+                p.name.c_str(), d.wind.mean_speed, worst, limit, worst_i, 1000.0 * sk.radius_tip[worst_i]);
+    EXPECT_LT(worst, limit - 1.0) << p.name << " segment " << worst_i;
   }
 }
 }  // namespace

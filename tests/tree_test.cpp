@@ -3,6 +3,9 @@
 
 #include <unistd.h>
 
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -67,7 +70,7 @@ TEST(Presets, EveryPresetGeneratesAModerateTree) {
     EXPECT_GT(t.skeleton.size(), 500u) << info.name;
     EXPECT_LT(t.skeleton.size(), 20000u) << info.name;  // real time rendering and CI stay fast
     EXPECT_GT(t.leaves.count(), 1000u) << info.name;
-    EXPECT_LT(t.leaves.count(), 50000u) << info.name;
+    EXPECT_LT(t.leaves.count(), 400000u) << info.name;  // a tenth of the default --max-leaves
   }
 }
 
@@ -182,31 +185,114 @@ TEST(Skeleton, ParentsBeforeChildrenAndContiguousBranches) {
   }
 }
 
-TEST(Leaves, OnlyOnTerminalBranches) {
+// Leaves grow on the leaf-bearing wood: terminal branches (from leaves.start) and every
+// segment no thicker than leaves.max_radius (radii before the pipe model thickens them);
+// short-shoot leaves sit within a shoot's length of their segment.
+TEST(Leaves, OnlyOnLeafBearingWood) {
   for (const char* name : kPresets) {
-    const Tree t = generate_tree(load_preset(name), 9);
+    TreeParams p = load_preset(name);
+    p.leaves.pipe_ratio = 0.0f;  // keep the radii the bearing rule saw
+    const Tree t = generate_tree(p, 9);
     const Skeleton& s = t.skeleton;
     std::vector<bool> has_child(s.branches.size(), false);
     for (size_t b = 1; b < s.branches.size(); ++b) has_child[size_t(s.branches[b].parent_branch)] = true;
     for (size_t b = 0; b < s.branches.size(); ++b) ASSERT_EQ(s.branches[b].terminal, !has_child[b]) << name;
+    const float reach = p.shoots.spacing > 0.0f ? p.shoots.length * (1.0f + p.shoots.length_variation) : 0.0f;
+    size_t on_inner = 0;
     for (size_t i = 0; i < t.leaves.count(); ++i) {
       const int32_t seg = t.leaves.segment[i];
       ASSERT_GE(seg, 0);
       ASSERT_LT(size_t(seg), s.size());
-      ASSERT_TRUE(s.branches[size_t(s.branch[size_t(seg)])].terminal) << name << " leaf " << i;
+      const bool terminal = s.branches[size_t(s.branch[size_t(seg)])].terminal;
+      const float r = 0.5f * (s.radius_base[size_t(seg)] + s.radius_tip[size_t(seg)]);
+      ASSERT_TRUE(terminal || r <= p.leaves.max_radius) << name << " leaf " << i << " on a segment of radius " << r;
+      on_inner += terminal ? 0 : 1;
       ASSERT_GT(t.leaves.size[i], 0.0f);
       ASSERT_GE(t.leaves.tint[i], -1.0f);
       ASSERT_LE(t.leaves.tint[i], 1.0f);
       ASSERT_GE(t.leaves.phase[i], 0.0f);
       ASSERT_LT(t.leaves.phase[i], 1.0f);
       ASSERT_NEAR(glm::length(t.leaves.rotation[i]), 1.0f, 1e-4f);
-      ASSERT_LE(t.leaves.position[i].z, s.length[size_t(seg)] + 1e-4f);
+      ASSERT_LE(t.leaves.position[i].z, s.length[size_t(seg)] + reach + 1e-4f);
     }
+    // Every preset carries leaves inside the crown too, not only on its outermost twigs.
+    EXPECT_GT(on_inner, t.leaves.count() / 20) << name;
   }
+}
+
+TEST(Leaves, TerminalOnlyWithoutMaxRadiusAndShoots) {
+  TreeParams p = load_preset("oak");
+  p.leaves.max_radius = 0.0f;
+  p.shoots.spacing = 0.0f;
+  const Tree t = generate_tree(p, 2);
+  ASSERT_GT(t.leaves.count(), 0u);
+  for (size_t i = 0; i < t.leaves.count(); ++i)
+    ASSERT_TRUE(t.skeleton.branches[size_t(t.skeleton.branch[size_t(t.leaves.segment[i])])].terminal);
+}
+
+// One short shoot per `spacing` metres of leaf-bearing wood, `leaves` leaves on each, each
+// leaf within the shoot's reach of its segment's axis.
+TEST(Shoots, CountFollowsSpacingAndLeavesSitOnTheShoot) {
+  TreeParams p = load_preset("birch");
+  p.leaves.density = 0.0f;
+  p.leaves.pipe_ratio = 0.0f;
+  p.shoots.spacing = 0.1f;
+  p.shoots.leaves = 3;
+  p.shoots.length = 0.2f;
+  p.shoots.length_variation = 0.0f;
+  const Tree t = generate_tree(p, 4);
+  const Skeleton& s = t.skeleton;
+  double bearing = 0.0;
+  for (const Branch& b : s.branches)
+    for (int i = 0; i < b.segment_count; ++i) {
+      const auto k = size_t(b.first_segment + i);
+      const float r = 0.5f * (s.radius_base[k] + s.radius_tip[k]);
+      if (r <= p.leaves.max_radius) bearing += s.length[k];
+      else if (b.terminal) bearing += s.length[k] * std::clamp(1.0f - (p.leaves.start * float(b.segment_count) - float(i)), 0.0f, 1.0f);
+    }
+  const double shoots = double(t.leaves.count()) / 3.0;
+  EXPECT_EQ(t.leaves.count() % 3, 0u);
+  EXPECT_NEAR(shoots, bearing / 0.1, 0.03 * bearing / 0.1);
+  for (size_t i = 0; i < t.leaves.count(); ++i) {
+    const Vec3 q = t.leaves.position[i];
+    const size_t k = size_t(t.leaves.segment[i]);
+    const float axis_dist = std::sqrt(q.x * q.x + q.y * q.y);
+    ASSERT_LE(axis_dist, std::max(s.radius_base[k], s.radius_tip[k]) + 0.2f + 1e-4f);
+    ASSERT_GE(q.z, -0.2f - 1e-4f);
+    ASSERT_LE(q.z, s.length[k] + 0.2f + 1e-4f);
+  }
+}
+
+// The pipe model: every segment's base cross-section carries the leaf area beyond it at
+// leaves.pipe_ratio (m^2 of leaf per cm^2 of wood), or more.
+TEST(Leaves, PipeModelThickensTwigsToCarryTheirLeaves) {
+  TreeParams p = load_preset("oak");
+  const Tree t = generate_tree(p, 3);
+  p.leaves.pipe_ratio = 0.0f;
+  const Tree bare = generate_tree(p, 3);
+  const Skeleton& s = t.skeleton;
+  ASSERT_EQ(t.leaves.count(), bare.leaves.count());
+  std::vector<double> area(s.size(), 0.0);
+  for (size_t i = 0; i < t.leaves.count(); ++i)
+    area[size_t(t.leaves.segment[i])] += 0.25 * kPi * 0.5 * double(t.leaves.size[i]) * t.leaves.size[i];
+  for (size_t k = s.size(); k-- > 0;)
+    if (s.parent[k] >= 0) area[size_t(s.parent[k])] += area[k];
+  size_t thickened = 0;
+  const double ratio = double(load_preset("oak").leaves.pipe_ratio);
+  for (size_t k = 0; k < s.size(); ++k) {
+    const double need = std::sqrt(area[k] / (ratio * 1e4 * kPi));
+    ASSERT_GE(double(s.radius_base[k]), need * (1.0 - 1e-4)) << "segment " << k;
+    ASSERT_GE(s.radius_base[k], bare.skeleton.radius_base[k]);
+    thickened += s.radius_base[k] > bare.skeleton.radius_base[k] ? 1 : 0;
+  }
+  EXPECT_GT(thickened, s.size() / 10);
+  EXPECT_FLOAT_EQ(s.radius_base[0], bare.skeleton.radius_base[0]);  // the trunk is thicker than the pipes
 }
 
 TEST(Leaves, CountPerBranchOrDensity) {
   TreeParams p = load_preset("birch");
+  p.leaves.max_radius = 0.0f;  // the terminal branches only, no short shoots
+  p.shoots.spacing = 0.0f;
   p.leaves.count = 7;
   const Tree t = generate_tree(p, 1);
   size_t terminal = 0;
@@ -334,6 +420,79 @@ TEST(TreeParamsFromCode, AreValidated) {
   p = load_preset("oak");
   p.ifs.maps[0].length_scale = Vec2(1.5f);
   EXPECT_THROW((void)generate_tree(p, 1), InputError);
+}
+
+// Leaf area, crown projection and crown LAI of every preset in the ranges of real trees
+// (docs/tree-format.md "Foliage of the presets", with their sources): broadleaves a crown LAI
+// of 3 to 6; conifers, whose cards are needle-shoot silhouettes, 4 to 10.
+TEST(Stats, PresetFoliageInItsDocumentedRange) {
+  struct Expect {
+    const char* name;
+    double area_lo, area_hi, lai_lo, lai_hi;
+  };
+  const Expect expect[] = {
+      {"oak", 500, 1500, 3, 6},   {"maple", 500, 1500, 3, 6},     {"birch", 150, 600, 3, 6},
+      {"willow", 150, 600, 3, 6}, {"spruce", 200, 800, 4, 10},    {"pine", 200, 800, 4, 10},
+  };
+  for (const Expect& e : expect) {
+    const TreeParams p = load_preset(e.name);
+    const FoliageStats f = foliage_stats(generate_tree(p, 1), p.leaves.aspect);
+    std::printf("[tree] %-7s leaf area %.0f m^2, crown projection %.0f m^2, crown LAI %.2f\n", e.name, f.leaf_area_m2,
+                f.crown_projected_area_m2, f.crown_lai);
+    EXPECT_GE(f.leaf_area_m2, e.area_lo) << e.name;
+    EXPECT_LE(f.leaf_area_m2, e.area_hi) << e.name;
+    EXPECT_GE(f.crown_lai, e.lai_lo) << e.name;
+    EXPECT_LE(f.crown_lai, e.lai_hi) << e.name;
+  }
+}
+
+// Foliage figures of a hand-made tree: four leaves at the corners of a 2 m square.
+TEST(Stats, FoliageAreaAndConvexHullOfASquare) {
+  Tree t;
+  Skeleton& s = t.skeleton;
+  s.resize(1);
+  s.parent[0] = -1;
+  s.branch[0] = 0;
+  s.base[0] = Vec3(0.0f);
+  s.rotation[0] = Quat(1.0f, 0.0f, 0.0f, 0.0f);
+  s.length[0] = 1.0f;
+  s.radius_base[0] = s.radius_tip[0] = 0.1f;
+  s.branches.push_back(Branch{0, 1, -1, -1, 0.0f, 0, true});
+  t.leaves.resize(4);
+  const Vec3 corners[] = {{-1, -1, 1}, {1, -1, 1}, {1, 1, 1}, {-1, 1, 1}};
+  for (size_t i = 0; i < 4; ++i) {
+    t.leaves.segment[i] = 0;
+    t.leaves.position[i] = corners[i];
+    t.leaves.rotation[i] = glm::angleAxis(float(kPi / 2.0), Vec3(1.0f, 0.0f, 0.0f));  // blade along +z: no reach in x, y
+    t.leaves.size[i] = 0.1f;
+    t.leaves.tint[i] = 0.0f;
+    t.leaves.phase[i] = 0.0f;
+  }
+  const FoliageStats f = foliage_stats(t, 0.5f);
+  EXPECT_NEAR(f.leaf_area_m2, 4.0 * 0.25 * kPi * 0.5 * 0.01, 1e-9);
+  EXPECT_NEAR(f.crown_projected_area_m2, 4.0, 1e-5);
+  EXPECT_NEAR(f.crown_lai, f.leaf_area_m2 / 4.0, 1e-9);
+}
+
+TEST(TreeFile, ShootsAndFoliageKeysAreRangeChecked) {
+  const TreeParams p = parse_tree_params(
+      "[leaves]\nmax_radius = 0.01\npipe_ratio = 0.3\n[shoots]\nspacing = 0.2\nlength = 0.1\nleaves = 4\n"
+      "gravitropism = -30\nleaf_spread = 40\n",
+      "s.toml");
+  EXPECT_FLOAT_EQ(p.leaves.max_radius, 0.01f);
+  EXPECT_FLOAT_EQ(p.leaves.pipe_ratio, 0.3f);
+  EXPECT_FLOAT_EQ(p.shoots.spacing, 0.2f);
+  EXPECT_EQ(p.shoots.leaves, 4);
+  EXPECT_FLOAT_EQ(p.shoots.gravitropism_deg, -30.0f);
+  for (const char* bad : {"[shoots]\nleaves = 0\n", "[shoots]\nspacing = -1\n", "[leaves]\nmax_radius = 2\n",
+                          "[shoots]\nlenght = 0.1\n"}) {
+    try {
+      (void)parse_tree_params(bad, "bad.toml");
+      ADD_FAILURE() << bad;
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find("bad.toml:2"), std::string::npos) << e.what();
+    }
+  }
 }
 
 TEST(Stats, BreastHeightDiameterOfAStraightTrunk) {

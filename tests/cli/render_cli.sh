@@ -71,5 +71,13 @@ expect 2 "--camera" render --preset birch --camera sideways -o "$dir/x.png"
 echo "not a png" > "$dir/leaf.png"
 expect 2 "--leaf-texture" render "${common[@]}" --leaf-texture "$dir/leaf.png" -o "$dir/y.png"
 expect 2 "no such file" render "${common[@]}" --leaf-texture "$dir/missing.png" -o "$dir/y.png"
-[ ! -e "$dir/big.png" ] && [ ! -e "$dir/x.png" ] && [ ! -e "$dir/y.png" ] || fail "bad input left a file"
+# --background transparent: a PNG with alpha (colour type 6), its crown fill printed; wrong
+# uses are bad input.
+out=$("$T" render "${common[@]}" --background transparent --crown-fill -o "$dir/alpha.png")
+grep -qE "^crown fill: +0\.[0-9]{3} " <<<"$out" || fail "no crown fill line: $out"
+[ "$(od -An -tu1 -j25 -N1 "$dir/alpha.png" | tr -d ' ')" = 6 ] || fail "transparent still is not RGBA"
+expect 2 "allowed: sky, transparent" render "${common[@]}" --background clear -o "$dir/x.png"
+expect 2 "PNG output" render "${common[@]}" --background transparent -o "$dir/x.gif"
+expect 2 "--crown-fill" render "${common[@]}" --crown-fill -o "$dir/x.png"
+[ ! -e "$dir/big.png" ] && [ ! -e "$dir/x.png" ] && [ ! -e "$dir/y.png" ] && [ ! -e "$dir/x.gif" ] || fail "bad input left a file"
 echo "ok"

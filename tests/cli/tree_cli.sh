@@ -46,7 +46,7 @@ expect 0 "my.toml" -- "$ts" generate --tree "$work/my.toml" --no-leaves --no-tex
 
 # --- info ---
 out="$("$ts" info --preset maple)" || die "info failed"
-for k in segments leaves vertices triangles height "crown width" "trunk diameter" memory; do
+for k in segments leaves vertices triangles height "crown width" "trunk diameter" memory "leaf area" "crown projected" "crown LAI"; do
   echo "$out" | grep -q "^$k" || die "info lacks '$k': $out"
 done
 

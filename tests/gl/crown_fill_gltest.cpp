@@ -83,14 +83,14 @@ TEST(CrownFill, TransparentBackgroundLeavesOnlyTheTreeCovered) {
 }
 
 // The targets: oak and maple >= 0.80, birch and willow >= 0.70, spruce and pine
-// >= 0.85. The oak (0.76) and the maple (0.52) do not reach theirs yet (docs/rendering.md
+// >= 0.85. The oak (0.76) and the maple (0.72) do not reach theirs yet (docs/rendering.md
 // "Crown fill"): their floors here are what they reach now, so they cannot fall back.
 TEST(PresetCrownFill, EveryPresetAtOrAboveItsFloor) {
   struct Floor {
     const char* name;
     double floor, target;
   };
-  const Floor floors[] = {{"oak", 0.74, 0.80},    {"maple", 0.50, 0.80}, {"birch", 0.70, 0.70},
+  const Floor floors[] = {{"oak", 0.74, 0.80},    {"maple", 0.70, 0.80}, {"birch", 0.70, 0.70},
                           {"willow", 0.70, 0.70}, {"spruce", 0.85, 0.85}, {"pine", 0.85, 0.85}};
   context().make_current();
   for (const Floor& f : floors) {

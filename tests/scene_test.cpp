@@ -351,6 +351,10 @@ TEST(PresetBreeze, NoSegmentBendsMoreThan15DegreesAt5MetresPerSecond) {
     d.wind.wander_deg = 0.0;
     d.wind.gust_probability = 0.0;
     d.wind.profile = WindProfile::Uniform;
+    // Leaf flutter is stepped after the branches and never feeds back on them (the leaves'
+    // drag and mass load their segments either way), so the bends are the same without it,
+    // and the full crowns' 60k-210k leaves would cost most of the run time.
+    d.sim.leaf_dynamics = false;
     Scene s(d);
     const Skeleton& sk = s.tree(0).skeleton;
     double worst = 0.0;
@@ -380,6 +384,10 @@ TEST(PresetBeaufort, NoSegmentAtTheBendLimitBelowForce7) {
   for (const auto& p : list_presets()) {
     SceneDesc d = scene_from_preset(p.name, 1);
     apply_beaufort(d.wind, 6);
+    // Leaf flutter is stepped after the branches and never feeds back on them (the leaves'
+    // drag and mass load their segments either way), so the bends are the same without it,
+    // and the full crowns' 60k-210k leaves would cost most of the run time.
+    d.sim.leaf_dynamics = false;
     Scene s(d);
     const Skeleton& sk = s.tree(0).skeleton;
     const double limit = d.sim.max_bend_deg;
@@ -408,6 +416,7 @@ TEST(SceneStepIndependence, TrunkTipInTurbulentWind) {
   auto track = [](double dt) {
     SceneDesc d = scene_from_preset("birch", 1);
     d.wind.mean_speed = 10.0;
+    d.sim.leaf_dynamics = false;  // the trunk does not feel the flutter; it would cost most of the time
     Scene s(d);
     const Skeleton& sk = s.tree(0).skeleton;
     const size_t tip = size_t(sk.branches[0].segment_count - 1);

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <map>
 
+#include "io/gltf_joints.h"
 #include "treesway/core/error.h"
 #include "treesway/io/atomic_file.h"
 #include "treesway/io/gltf_export.h"

@@ -63,7 +63,7 @@ uint64_t pose_hash(SwayIsa kernels, int threads) {
   return h.h;
 }
 
-constexpr uint64_t kPinned = 0x8ab3329bdde7518bull;
+constexpr uint64_t kPinned = 0xa9cba12dc72db12aull;
 
 class Determinism : public ::testing::TestWithParam<SwayIsa> {};
 

@@ -1,7 +1,13 @@
 // Long runs (issue 7): an hour of simulated time at Beaufort 12 on every preset with no NaN,
 // no infinity and no runaway energy, and a resident size that stays flat over a long run.
-// Under sanitizers (TREESWAY_SANITIZED=1) the hour is cut to a minute: the sanitizer build
-// looks for memory errors, the plain build for long-run stability.
+// Under sanitizers (TREESWAY_SANITIZED=1) the runs are cut to a minute or less: the sanitizer
+// build looks for memory errors, the plain build for long-run stability.
+//
+// The hour runs with the leaves riding on their segments ([sim] leaf_dynamics = false): the
+// leaves' flutter never feeds back on the branches (segment poses are bit-identical with and
+// without it, tests/scene_test.cpp), and with full crowns (up to 200k leaves a tree) it would
+// be most of the cost. The leaves' own 2-DOF flutter gets a run of its own, five minutes of the
+// same storm, long against its periods (~0.1-1 s) and its damping time.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -53,8 +59,7 @@ PoseCheck check_pose(const Tree& tree, const Pose& pose) {
   return c;
 }
 
-TEST(Soak, HourAtBeaufort12OnEveryPresetStaysFiniteAndBounded) {
-  const double duration = sanitized() ? 60.0 : 3600.0;
+void soak_every_preset(double duration, bool leaf_dynamics) {
   const double dt = 1.0 / 15.0;  // the largest step the beam solver promises to be stable at
   // Every preset in one scene, 40 m apart, so the two threads step different trees at once.
   SceneDesc desc;
@@ -68,6 +73,7 @@ TEST(Soak, HourAtBeaufort12OnEveryPresetStaysFiniteAndBounded) {
   }
   ASSERT_GE(names.size(), 6u);
   apply_beaufort(desc.wind, 12);
+  desc.sim.leaf_dynamics = leaf_dynamics;
   Scene scene(desc);
   const size_t n = scene.tree_count();
   std::vector<double> height(n, 0.0), first_half_peak(n, 0.0), second_half_peak(n, 0.0);
@@ -95,6 +101,14 @@ TEST(Soak, HourAtBeaufort12OnEveryPresetStaysFiniteAndBounded) {
     EXPECT_LT(second_half_peak[t], 2.0 * first_half_peak[t] + 0.05 * height[t]);
     EXPECT_GT(first_half_peak[t], 0.0) << "Beaufort 12 must move the tree";
   }
+}
+
+TEST(Soak, HourAtBeaufort12OnEveryPresetStaysFiniteAndBounded) {
+  soak_every_preset(sanitized() ? 60.0 : 3600.0, /*leaf_dynamics=*/false);
+}
+
+TEST(Soak, LeafFlutterAtBeaufort12OnEveryPresetStaysFiniteAndBounded) {
+  soak_every_preset(sanitized() ? 10.0 : 300.0, /*leaf_dynamics=*/true);
 }
 
 TEST(Soak, ResidentSizeStaysFlatOverALongRun) {

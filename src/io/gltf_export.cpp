@@ -425,7 +425,12 @@ SpeciesMaterials add_species_materials(tinygltf::Model& model, BufferBuilder& bb
   leaf.pbrMetallicRoughness.roughnessFactor = 0.55;  // a waxy cuticle: a soft highlight
   leaf.normalTexture.index = embed_texture(model, bb, lt.normal, true, "leaf normal " + species);
   leaf.alphaMode = "MASK";
-  leaf.alphaCutoff = 0.5;
+  // 0.2, not the usual 0.5: clients build their own mipmaps by averaging, so a leaf a few
+  // pixels wide samples a level whose alpha is about the outline's share of the card (0.2 to
+  // 0.55, leaf_card_fill) and vanished at 0.5. Three.js in Chromium: the oak's crown fill
+  // 0.48 at 0.5, 0.80 at 0.2 (ez-tree's Oak Large: 0.80); close up the outline grows by a
+  // fraction of a texel.
+  leaf.alphaCutoff = 0.2;
   leaf.doubleSided = true;
   // Light through the blade (KHR_materials_diffuse_transmission): a thin leaf passes about
   // 40 % of the light diffusely, tinted by chlorophyll; clients without it ignore it.

@@ -479,7 +479,7 @@ function frame(now) {
   if (live && now - perf.lastPlot > 100) {  // plots at most 10 times a second
     perf.lastPlot = now;
     plot($('plotWind'), plots.wind, 'wind at 2/3 height', 'm/s', '#2b6cb0');
-    plot($('plotTip'), plots.tip, 'trunk-top displacement', 'm', '#2f7d32');
+    plot($('plotTip'), plots.tip, 'top displacement (main axis through the crown)', 'm', '#2f7d32');
   }
   const span = now - perf.windowStart;
   if (span >= 1000) {

@@ -13,6 +13,7 @@
 
 #include "treesway/io/gltf_export.h"
 #include "treesway/io/obj.h"
+#include "treesway/sim/measure.h"
 #include "treesway/sim/scene.h"
 #include "treesway/tree/mesh.h"
 #include "treesway/tree/stats.h"
@@ -64,12 +65,10 @@ void sample(tsw_sim& s) {
   const double t = s.scene.time();
   const Mat4 m = s.scene.instance_matrix(0);
   const Vec3 probe = Vec3(m * Vec4(0.0f, 0.0f, 2.0f / 3.0f * s.height, 1.0f));
-  const Vec3 u = s.scene.wind().velocity(probe, t);
-  const Pose& p = s.scene.pose(0);
-  const Skeleton& k = s.scene.tree(0).skeleton;
-  const size_t i = s.trunk_tip;
-  const Vec3 tip = p.base[i] + (p.rotation[i] * Vec3(0, 0, 1)) * k.length[i];
-  const Vec3 d = Mat3(m) * (tip - s.rest_tip);
+  Vec3 u(0.0f);
+  s.scene.wind().velocity_batch(&probe, 1, t, &u);
+  // The tree's top (sim/measure.h: the main axis through the crown), as simulate reports it.
+  const Vec3 d = top_displacement_world(s.scene, 0, s.trunk_tip);
   s.last[0] = t;
   s.last[1] = std::hypot(double(u.x), double(u.y));
   s.last[2] = std::hypot(double(d.x), double(d.y));
@@ -119,7 +118,7 @@ tsw_sim* make_sim(const char* path, double dt) {
       s->leaf_model.insert(s->leaf_model.end(),
                            {v.position.x, v.position.y, v.position.z, v.normal.x, v.normal.y, v.normal.z, v.uv.x, v.uv.y});
     }
-    s->trunk_tip = size_t(k.branches[0].first_segment + k.branches[0].segment_count - 1);
+    s->trunk_tip = top_segment(k);
     s->rest_tip = k.tip(s->trunk_tip);
     for (size_t i = 0; i < k.size(); ++i) s->height = std::max(s->height, k.tip(i).z);
     const TreeStats st = tree_stats(tree, params.leaves.crossed);

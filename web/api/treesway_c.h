@@ -38,7 +38,7 @@ double tsw_beaufort_speed(int b);
 /// NULL on error.
 tsw_sim* tsw_sim_new(const char* scene_path, double dt);
 void tsw_sim_free(tsw_sim* sim);
-/// Advances `steps` steps of dt and records the trunk-top series after each. 0, or -1 on error.
+/// Advances `steps` steps of dt and records the top series (the tree top, as treesway simulate) after each. 0, or -1 on error.
 int tsw_sim_step(tsw_sim* sim, int steps);
 double tsw_sim_time(const tsw_sim* sim);
 double tsw_sim_dt(const tsw_sim* sim);
@@ -71,11 +71,11 @@ const float* tsw_leaf_instances(const tsw_sim* sim);
 const float* tsw_leaf_model(const tsw_sim* sim);
 int tsw_leaf_model_count(const tsw_sim* sim);  ///< vertices
 /// Figures of tree 0: [0] height m, [1] crown width m, [2] first trunk frequency Hz,
-/// [3..5] bark colour, [6..8] leaf colour (linear RGB), [9] trunk-top segment,
+/// [3..5] bark colour, [6..8] leaf colour (linear RGB), [9] the top segment (sim/measure.h),
 /// [10] bark triangles, [11] leaf cards, [12] segments.
 const double* tsw_tree_info(const tsw_sim* sim);
 
-/// The latest sample: time s, wind speed at 2/3 of tree 0's height m/s (horizontal), trunk-top
+/// The latest sample: time s, wind speed at 2/3 of tree 0's height m/s (horizontal), top
 /// horizontal displacement m, its x and y (the columns of `treesway simulate --csv`).
 const double* tsw_trunk_tip(const tsw_sim* sim);
 /// Every sample since t = 0 (the rest pose first), 5 doubles each as in tsw_trunk_tip; the

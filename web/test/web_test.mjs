@@ -147,7 +147,9 @@ try {
     .find((v) => v !== 'spruce' && v !== '(pasted)' && !v.includes('pine')));
   const before = await page.evaluate(() => window.treesway.frames);
   await page.select('#species', other);
-  await page.waitForFunction((f) => window.treesway.frames > f + 10, { timeout: 60000 }, before);
+  // A few frames of the new tree (the full-crown birch has 164k leaves: SwiftShader frames of
+  // 2-5 s on a loaded 2-core host).
+  await page.waitForFunction((f) => window.treesway.frames > f + 3, { timeout: 180000 }, before);
   const c = await shot(`web-3-${other}.png`);
   const changed = (() => {
     let n = 0, hit = 0;
@@ -181,7 +183,7 @@ try {
   const lines = readFileSync(csv, 'utf8').trim().split('\n');
   const head = lines[0].split(',');
   const col = (n) => head.indexOf(n);
-  const [ct, cw, cd] = [col('time_s'), col('tree0_wind_mps'), col('tree0_trunk_tip_m')];
+  const [ct, cw, cd] = [col('time_s'), col('tree0_wind_mps'), col('tree0_top_m')];
   let same = lines.length - 1 === rows && ct >= 0 && cw >= 0 && cd >= 0;
   let firstDiff = '';
   const at9 = (v) => parseFloat(v.toPrecision(9));
@@ -198,7 +200,7 @@ try {
   const last = series.slice(5 * (rows - 1), 5 * rows);
   console.log(`trunk-top series: ${rows} samples to t = ${last[0].toFixed(3)} s; last: wind ${last[1].toFixed(4)} m/s, ` +
               `trunk top ${last[2].toFixed(5)} m; CSV ${lines.length - 1} rows`);
-  check(same, `treesway simulate on the downloaded scene TOML gives the page's wind and trunk-top series at 9 digits${firstDiff}`);
+  check(same, `treesway simulate on the downloaded scene TOML gives the page's wind and top series at 9 digits${firstDiff}`);
 
   // A short clip keeps the test quick (the page simulates the clip again from t = 0).
   await page.evaluate(() => { document.getElementById('clipSeconds').value = '1'; });
@@ -228,7 +230,7 @@ try {
   const msg = await page.evaluate(() => document.getElementById('message').textContent);
   check(/depth/.test(msg), `a bad pasted tree file shows the library's message: "${msg.split('\n')[0]}"`);
   const f1 = await page.evaluate(() => window.treesway.frames);
-  const running = await page.waitForFunction((f) => window.treesway.frames > f + 2, { timeout: 30000 }, f1).then(() => true, () => false);
+  const running = await page.waitForFunction((f) => window.treesway.frames > f + 2, { timeout: 90000 }, f1).then(() => true, () => false);
   check(running && !(await page.evaluate(() => window.treesway.error)), 'the page keeps running after it');
 
   // ---- 5. console ----

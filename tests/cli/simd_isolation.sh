@@ -5,7 +5,10 @@
 # that the AVX objects and a baseline object both emit could be merged by the linker into the
 # AVX copy and then run on a CPU without AVX; a global -march flag would do the same
 # everywhere. So: every function of the linked program that touches a ymm or zmm register
-# must be a kernel (its lane type F8 / F16, or named *_avx2 / *_avx512).
+# must be a kernel (its lane type F8 / F16, or named *_avx2 / *_avx512), or a lane helper of
+# the kernels' headers: those live in lanes::(anonymous namespace), so they have internal
+# linkage, exist only in the AVX objects that include them and cannot be merged into baseline
+# code. (A Debug build emits them out of line: F8::load, operator+(F8, F8), I8::set, ...)
 # usage: simd_isolation.sh <path-to-treesway> <source-dir>
 set -u
 T="$1"
@@ -18,7 +21,7 @@ objdump -d --no-show-raw-insn -C "$T" >"$W/dis.txt" || { echo "FAIL: objdump $T"
 awk '/^[0-9a-f]+ <.*>:$/ { name = $0; sub(/^[0-9a-f]+ </, "", name); sub(/>:$/, "", name) }
      /%[yz]mm[0-9]/ { if (!(name in seen)) { seen[name] = 1; print name } }' "$W/dis.txt" >"$W/wide.txt"
 kernels=$(grep -cE 'lanes::\(anonymous namespace\)::F(8|16)>|_avx(2|512)\(' "$W/wide.txt")
-leaks=$(grep -vE 'lanes::\(anonymous namespace\)::F(8|16)>|_avx(2|512)\(' "$W/wide.txt")
+leaks=$(grep -vE 'lanes::\(anonymous namespace\)::|_avx(2|512)\(' "$W/wide.txt")
 if [ -n "$leaks" ]; then
   echo "FAIL: AVX instructions outside the SIMD kernels (would crash on a CPU without AVX):"
   echo "$leaks" | head -20

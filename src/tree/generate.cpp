@@ -180,18 +180,27 @@ void grow_leaves(const LeafParams& l, const ShootParams& sh, uint64_t seed, cons
   for (size_t b = 0; b < nb; ++b) {
     const Branch& br = sk.branches[b];
     const BearingSpan& sp = span[b];
+    // The k-th of `count` places spread evenly along the bearing span, each moved by up to
+    // `jitter` of a spacing: its segment, fraction along it and the wood's radius there.
+    struct SpanPlace {
+      size_t s;
+      float f, r;
+    };
+    auto place_on_span = [&](Pcg32& rng, uint32_t k, uint32_t count, float jitter) {
+      const float j = jitter * rng.symmetric();
+      const float u = std::clamp(sp.total * (float(k) + 0.5f + j) / float(count), 0.0f, sp.total);
+      int seg = 0;
+      float f = 0.0f;
+      sp.locate(u, seg, f);
+      const auto s = size_t(br.first_segment + seg);
+      return SpanPlace{s, f, sk.radius_base[s] + (sk.radius_tip[s] - sk.radius_base[s]) * f};
+    };
     // Along the wood itself.
     if (const uint32_t count = per_branch[b]; count > 0) {
       Pcg32 rng(mix_seed(seed ^ kLeafPlaceSalt, b));
       float azimuth = rng.uniform() * 2.0f * kPiF;
       for (uint32_t k = 0; k < count; ++k) {
-        const float jitter = 0.4f * rng.symmetric();
-        const float u = std::clamp(sp.total * (float(k) + 0.5f + jitter) / float(count), 0.0f, sp.total);
-        int seg = 0;
-        float f = 0.0f;
-        sp.locate(u, seg, f);
-        const auto s = size_t(br.first_segment + seg);
-        const float r = sk.radius_base[s] + (sk.radius_tip[s] - sk.radius_base[s]) * f;
+        const auto [s, f, r] = place_on_span(rng, k, count, 0.4f);
         azimuth += l.phyllotaxis_deg * kDeg;
         const float alpha = std::clamp(l.angle_deg + l.angle_variation_deg * rng.symmetric(), 0.0f, 180.0f) * kDeg;
         place_leaf(l, rng, identity, Vec3(0.0f), r, f * sk.length[s], azimuth, alpha, lv.position[n], lv.rotation[n]);
@@ -204,13 +213,7 @@ void grow_leaves(const LeafParams& l, const ShootParams& sh, uint64_t seed, cons
       Pcg32 rng(mix_seed(seed ^ kShootPlaceSalt, b));
       float azimuth = rng.uniform() * 2.0f * kPiF;
       for (uint32_t k = 0; k < count; ++k) {
-        const float jitter = 0.45f * rng.symmetric();
-        const float u = std::clamp(sp.total * (float(k) + 0.5f + jitter) / float(count), 0.0f, sp.total);
-        int seg = 0;
-        float f = 0.0f;
-        sp.locate(u, seg, f);
-        const auto s = size_t(br.first_segment + seg);
-        const float r = sk.radius_base[s] + (sk.radius_tip[s] - sk.radius_base[s]) * f;
+        const auto [s, f, r] = place_on_span(rng, k, count, 0.45f);
         azimuth += sh.divergence_deg * kDeg;
         const float a = std::clamp(sh.angle_deg + sh.angle_variation_deg * rng.symmetric(), 0.0f, 180.0f) * kDeg;
         const Vec3 radial(dm::cos(azimuth), dm::sin(azimuth), 0.0f);

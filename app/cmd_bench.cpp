@@ -154,7 +154,7 @@ void bench_simulate_cli(const BenchOptions& o) {
   forest.sim.leaf_dynamics = false;
   Scene solver_only(forest), command(forest);
   const double dir = radians(forest.wind.direction_deg);
-  SwayRecord rec(command, o.threads, radians(forest.sim.max_bend_deg), -1,
+  SwayRecord rec(command, o.threads, -1,
                  Vec3(float(std::cos(dir)), float(std::sin(dir)), 0.0f));
   double segs = 0.0;
   for (size_t i = 0; i < solver_only.tree_count(); ++i) segs += static_cast<double>(solver_only.tree(i).skeleton.size());

@@ -100,8 +100,7 @@ void run(SimulateArgs& a) {
   const Vec3 along(float(std::cos(dir)), float(std::sin(dir)), 0.0f);
   // The beam solver holds each segment's bend to max_bend; the paper solver has no limit.
   const bool has_limit = desc.sim.solver == SolverKind::Beam;
-  const double limit_rad = has_limit ? radians(desc.sim.max_bend_deg) : 0.0;
-  SwayRecord rec(scene, threads, limit_rad, have_branch ? long(branch_seg) : -1L, along);
+  SwayRecord rec(scene, threads, have_branch ? long(branch_seg) : -1L, along);
   const auto& top = rec.top;
   const Vec3 top0 = t0.skeleton.tip(top[0]);
   const auto &time = rec.time, &branchd = rec.branchd, &bend = rec.bend, &limited = rec.limited, &along0 = rec.along0;

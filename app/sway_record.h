@@ -16,36 +16,36 @@ namespace treesway::app {
 
 struct SwayRecord {
   /// `branch_seg` < 0: no branch tip series. `along`: the wind's mean direction (tree 0's
-  /// along-wind displacement is kept for the spectrum). `limit_rad` <= 0: no bend limit.
-  SwayRecord(const Scene& scene, int threads, double limit_rad, long branch_seg, Vec3 along)
-      : scene_(scene), threads_(threads), limit_rad_(limit_rad), branch_seg_(branch_seg), along_(along) {
+  /// along-wind displacement is kept for the spectrum).
+  SwayRecord(const Scene& scene, int threads, long branch_seg, Vec3 along)
+      : scene_(scene), threads_(threads), branch_seg_(branch_seg), along_(along) {
     const size_t nt = scene.tree_count();
-    top.resize(nt), meter_of_.resize(nt), height_.resize(nt);
+    top.resize(nt), height_.resize(nt);
     wind.resize(nt), topd.resize(nt), topx.resize(nt), topy.resize(nt), per_tree_.resize(nt);
     probes_.resize(nt), winds_.resize(nt);
-    std::vector<const Skeleton*> meter_skeleton;
+    std::vector<const Skeleton*> templates;
     for (size_t i = 0; i < nt; ++i) {
       const Skeleton& s = scene.tree(i).skeleton;
       segments += s.size(), leaves += scene.tree(i).leaves.count();
-      auto it = std::find(meter_skeleton.begin(), meter_skeleton.end(), &s);
-      if (it == meter_skeleton.end()) {  // instances of one template share its meter and top
-        meter_skeleton.push_back(&s);
-        meters_.emplace_back(s);
+      auto it = std::find(templates.begin(), templates.end(), &s);
+      if (it == templates.end()) {  // instances of one template share its top
+        templates.push_back(&s);
         tops_.push_back(top_segment(s));
         float h = 0.0f;
         for (size_t k = 0; k < s.size(); ++k) h = std::max(h, s.tip(k).z);
         heights_.push_back(h);
-        it = meter_skeleton.end() - 1;
+        it = templates.end() - 1;
       }
-      meter_of_[i] = size_t(it - meter_skeleton.begin());
-      top[i] = tops_[meter_of_[i]];
-      height_[i] = heights_[meter_of_[i]];
+      const auto ti = size_t(it - templates.begin());
+      top[i] = tops_[ti];
+      height_[i] = heights_[ti];
     }
   }
 
-  /// Appends one row for the scene's current state. The per-tree work runs in parallel (over
-  /// the trees, or over one tree's segments), each tree into its own slot, gathered in tree
-  /// order: the series do not depend on the thread count.
+  /// Appends one row for the scene's current state. The per-tree work (top, bend figures the
+  /// solver recorded while posing: Scene::bend_stats) runs in parallel over the trees, each
+  /// tree into its own slot, gathered in tree order: the series do not depend on the thread
+  /// count.
   void sample() {
     const size_t nt = scene_.tree_count();
     const double t = scene_.time();
@@ -54,9 +54,9 @@ struct SwayRecord {
     for (size_t i = 0; i < nt; ++i)
       probes_[i] = Vec3(scene_.instance_matrix(i) * Vec4(0.0f, 0.0f, 2.0f / 3.0f * height_[i], 1.0f));
     scene_.wind().velocity_batch(probes_.data(), nt, t, winds_.data());
-    if (nt == 1) measure_tree(0, threads_);
-    else parallel_for(nt, threads_, [&](size_t b, size_t e) {
-      for (size_t i = b; i < e; ++i) measure_tree(i, 1);
+    // A tree's figures cost microseconds: threads only for forests.
+    parallel_for(nt, nt < 64 ? 1 : threads_, [&](size_t b, size_t e) {
+      for (size_t i = b; i < e; ++i) measure_tree(i);
     });
     double b = 0.0;
     size_t lim = 0;
@@ -99,20 +99,18 @@ struct SwayRecord {
     Vec3 d{0.0f};
     BendStats bend;
   };
-  void measure_tree(size_t i, int inner_threads) {
+  void measure_tree(size_t i) {
     const Vec3 u = winds_[i];
     per_tree_[i].wind = std::hypot(double(u.x), double(u.y));
     per_tree_[i].d = top_displacement_world(scene_, i, top[i]);  // world axes: turned by the instance's yaw
-    per_tree_[i].bend = meters_[meter_of_[i]].measure(scene_.pose(i), limit_rad_, inner_threads);
+    per_tree_[i].bend = scene_.bend_stats(i);
   }
 
   const Scene& scene_;
   int threads_;
-  double limit_rad_;
   long branch_seg_;
   Vec3 along_;
-  std::vector<BendMeter> meters_;
-  std::vector<size_t> tops_, meter_of_;
+  std::vector<size_t> tops_;
   std::vector<float> heights_, height_;
   std::vector<TreeSample> per_tree_;
   std::vector<Vec3> probes_, winds_;

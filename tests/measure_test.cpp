@@ -72,6 +72,57 @@ TEST(BendMeter, MatchesSegmentBendAndRepeatsAtAnyThreadCount) {
   EXPECT_LT(meter.measure(rest, limit, 2).max_rad, 1e-3);
 }
 
+// The beam solver's own figures (recorded in the pose pass, Scene::bend_stats) are those the
+// meter measures on the same pose, at every instruction set and thread count.
+TEST(SceneBendStats, SolverFiguresMatchTheMeter) {
+  SceneDesc d = scene_from_preset("oak", 1);
+  apply_beaufort(d.wind, 11);
+  const double limit = radians(d.sim.max_bend_deg);
+  BendStats first;
+  bool have_first = false;
+  for (SwayIsa isa : {SwayIsa::portable, SwayIsa::avx2, SwayIsa::avx512}) {
+    d.sim.kernels = isa;
+    Scene scene(d);
+    for (int k = 0; k < 30; ++k) scene.step(1.0 / 30.0, isa == SwayIsa::avx2 ? 2 : 1);
+    const Skeleton& s = scene.tree(0).skeleton;
+    const Pose& p = scene.pose(0);
+    const BendStats solver = scene.bend_stats(0);
+    const BendStats meter = BendMeter(s).measure(p, limit, 1);
+    EXPECT_NEAR(solver.max_rad, meter.max_rad, 2e-5) << sway_isa_name(isa);
+    EXPECT_NEAR(segment_bend_rad(s, p, solver.max_segment), meter.max_rad, 2e-5);
+    ASSERT_GT(solver.at_limit, 0u);
+    // The solver counts the segments it clamped; the meter also those within 0.1 % of the
+    // limit, so it may count a few more, never fewer.
+    ASSERT_EQ(solver.at_limit_by_level.size(), meter.at_limit_by_level.size());
+    for (size_t l = 0; l < solver.at_limit_by_level.size(); ++l) {
+      EXPECT_LE(solver.at_limit_by_level[l], meter.at_limit_by_level[l]) << "level " << l;
+      EXPECT_NEAR(double(solver.at_limit_by_level[l]), double(meter.at_limit_by_level[l]),
+                  0.01 * double(meter.at_limit_by_level[l]) + 2.0) << "level " << l;
+    }
+    if (!have_first) {
+      first = solver, have_first = true;
+      continue;
+    }
+    // A level this CPU lacks runs the one below it: the figures are the same bits anyway.
+    EXPECT_EQ(solver.max_rad, first.max_rad);
+    EXPECT_EQ(solver.max_segment, first.max_segment);
+    EXPECT_EQ(solver.at_limit_by_level, first.at_limit_by_level);
+  }
+  // At rest: nothing bent, nothing held.
+  d.sim.kernels = SwayIsa::best;
+  const Scene rest(d);
+  EXPECT_EQ(rest.bend_stats(0).max_rad, 0.0);
+  EXPECT_EQ(rest.bend_stats(0).at_limit, 0u);
+  // The paper solver has no bend limit: the meter's figures, none at a limit.
+  d.sim.solver = SolverKind::Paper;
+  Scene paper(d);
+  for (int k = 0; k < 10; ++k) paper.step(1.0 / 30.0, 1);
+  const BendStats ps = paper.bend_stats(0);
+  EXPECT_GT(ps.max_rad, 0.0);
+  EXPECT_EQ(ps.at_limit, 0u);
+  EXPECT_EQ(ps.max_rad, BendMeter(paper.tree(0).skeleton).measure(paper.pose(0), 0.0, 1).max_rad);
+}
+
 TEST(TipDisplacement, IsPosedTipMinusRestTip) {
   SceneDesc d = scene_from_preset("birch", 1);
   d.trees[0].position = Vec3(5.0f, -3.0f, 0.0f);

@@ -60,6 +60,7 @@ void beam_pose_group(const BeamKernelArgs& a, int32_t gi, int lane0) {
           c3840 = V::set(1.0f / 3840.0f);
   V f0 = zero, f1 = zero, f2 = zero, f3 = zero, ca0 = zero, ca1 = zero, csum = zero;
   V3<V> total{zero, zero, zero}, m0 = total, m1 = total, m2 = total;  // moment columns: sum F r_c
+  V bend_max = zero, bend_at = zero, limited = zero;  // the bend statistics (BeamLaneBend)
   const BeamLaneStep* st = a.steps + g.first_step;
   const V3<V> origin = bp + rotate(rp, V3<V>{V::load(st->off[0] + lane0), V::load(st->off[1] + lane0),
                                              V::load(st->off[2] + lane0)});  // the branch base, posed
@@ -75,6 +76,14 @@ void beam_pose_group(const BeamKernelArgs& a, int32_t gi, int lane0) {
     const V sc = select(over, maxb / vsqrt(vmax(a2, maxb2)), one);
     tx *= sc, ty *= sc;
     a2 = select(over, maxb2, a2);
+    {
+      // Strictly greater: the first step with the largest bend keeps it (exact operations
+      // only, so the figures are the same at every lane width).
+      const auto larger = a2 > bend_max;
+      bend_at = select(larger, V::set(static_cast<float>(k)), bend_at);
+      bend_max = select(larger, a2, bend_max);
+      limited += select(over, one, zero);
+    }
     // Rotation vector (-ty, tx, 0): bending toward +x turns the axis about +y. The unit
     // quaternion (cos(a/2), r sin(a/2)/a) by its Taylor series: |a| <= max_bend (< pi/2) keeps
     // the error below 1e-6 at 25 degrees, with no sqrt or normalisation.
@@ -124,6 +133,8 @@ void beam_pose_group(const BeamKernelArgs& a, int32_t gi, int lane0) {
     const V3<V> r = mid - origin;
     m0 = madd(m0, F, r.x), m1 = madd(m1, F, r.y), m2 = madd(m2, F, r.z);
   }
+  BeamLaneBend& bend = a.bend[gi];
+  bend_max.store(bend.max_a2 + lane0), bend_at.store(bend.max_step + lane0), limited.store(bend.limited + lane0);
   for (int c = 0; c < 4; ++c) (c == 0 ? f0 : c == 1 ? f1 : c == 2 ? f2 : f3).store(out.f[c] + lane0);
   ca0.store(out.ca[0] + lane0), ca1.store(out.ca[1] + lane0), csum.store(out.csum + lane0);
   total.x.store(out.total[0] + lane0), total.y.store(out.total[1] + lane0), total.z.store(out.total[2] + lane0);

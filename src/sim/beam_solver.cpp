@@ -379,6 +379,8 @@ void BeamModel::build_lane_groups(const Skeleton& sk, const std::vector<BeamSegm
   const size_t nb = branches_.size();
   std::vector<int32_t> depth(nb, 0);
   slot_.assign(nb, -1);
+  slot_level_.clear();
+  levels_ = 1;
   int32_t max_depth = 0;
   for (size_t b = 0; b < nb; ++b) {
     TREESWAY_CHECK(branches_[b].count > 0, "a branch without segments");
@@ -408,6 +410,9 @@ void BeamModel::build_lane_groups(const Skeleton& sk, const std::vector<BeamSegm
         const int32_t b = level[i + size_t(l)];
         g.branch[l] = b;
         slot_[size_t(b)] = int32_t(lane_groups_.size()) * kLanes + l;
+        slot_level_.resize(size_t(slot_[size_t(b)]) + 1, 0);
+        slot_level_[size_t(slot_[size_t(b)])] = sk.branches[size_t(b)].level;
+        levels_ = std::max<size_t>(levels_, size_t(sk.branches[size_t(b)].level) + 1);
         if (branches_[size_t(b)].parent_segment >= 0)
           g.parent_seg[l] = branches_[size_t(b)].parent_segment, g.has_parent[l] = 1.0f;
       }
@@ -449,6 +454,7 @@ void BeamModel::build_lane_groups(const Skeleton& sk, const std::vector<BeamSegm
     }
     level_groups_.emplace_back(g_begin, int32_t(lane_groups_.size()));
   }
+  slot_level_.resize(lane_groups_.size() * kLanes, 0);
 }
 
 const std::vector<BeamLaneModes>& BeamModel::lane_modes_for(double dt) const {
@@ -474,7 +480,8 @@ const std::vector<BeamLaneModes>& BeamModel::lane_modes_for(double dt) const {
 size_t BeamModel::bytes() const {
   return shapes_.size() * sizeof(BeamSegmentShape) + branches_.size() * sizeof(BeamBranch) +
          lane_modes_.size() * sizeof(BeamLaneModes) + lane_steps_.size() * sizeof(BeamLaneStep) +
-         lane_groups_.size() * (sizeof(BeamLaneGroup) + sizeof(BeamLaneAttach)) + slot_.size() * sizeof(int32_t);
+         lane_groups_.size() * (sizeof(BeamLaneGroup) + sizeof(BeamLaneAttach)) + slot_.size() * sizeof(int32_t) +
+         slot_level_.size();
 }
 
 double BeamModel::bytes_per_step() const {
@@ -490,6 +497,7 @@ BeamSolver::BeamSolver(std::shared_ptr<const BeamModel> model, const Tree& tree,
   TREESWAY_CHECK(model_->segment_count() == tree.skeleton.size(), "model and tree differ");
   state_.assign(model_->lane_groups().size(), BeamLaneState{});
   load_.assign(model_->lane_groups().size(), BeamLaneLoads{});
+  bend_.assign(model_->lane_groups().size(), BeamLaneBend{});
   pose_ = Pose::rest(tree);
   lattice_.setup(model_->box_lo(), model_->box_hi(), model_->lattice_n());
 }
@@ -539,7 +547,32 @@ void BeamSolver::pose_groups(int32_t g0, int32_t g1, double dt) {
   a.rot = &pose_.rotation.data()->x;  // GLM_FORCE_XYZW_ONLY: x, y, z, w
   a.base = &pose_.base.data()->x;
   a.loads = load_.data();
+  a.bend = bend_.data();
   kernels_->beam_pose_groups(a, g0, g1);
+}
+
+std::optional<BendStats> BeamSolver::bend_stats() const {
+  const auto& groups = model_->lane_groups();
+  const auto& steps = model_->lane_steps();
+  const auto& level = model_->slot_levels();
+  BendStats s;
+  s.at_limit_by_level.assign(model_->levels(), 0);
+  float best = -1.0f;
+  int32_t best_seg = 0;
+  for (size_t g = 0; g < groups.size(); ++g) {
+    const BeamLaneBend& b = bend_[g];
+    for (int l = 0; l < kLanes; ++l) {
+      if (groups[g].branch[l] < 0) continue;
+      const int32_t seg = steps[size_t(groups[g].first_step) + size_t(b.max_step[l])].seg[l];
+      if (b.max_a2[l] > best || (b.max_a2[l] == best && seg < best_seg)) best = b.max_a2[l], best_seg = seg;
+      const auto n = static_cast<size_t>(b.limited[l]);
+      s.at_limit_by_level[level[g * kLanes + size_t(l)]] += n;
+      s.at_limit += n;
+    }
+  }
+  s.max_rad = std::sqrt(double(std::max(best, 0.0f)));
+  s.max_segment = size_t(best_seg);
+  return s;
 }
 
 namespace {
@@ -652,7 +685,7 @@ void BeamSolver::solve_static(double t, const WindSampler& wind, int iterations)
 }
 
 size_t BeamSolver::bytes() const {
-  return state_.size() * (sizeof(BeamLaneState) + sizeof(BeamLaneLoads)) +
+  return state_.size() * (sizeof(BeamLaneState) + sizeof(BeamLaneLoads) + sizeof(BeamLaneBend)) +
          pose_.rotation.size() * (sizeof(Quat) + sizeof(Vec3)) + lattice_.v.size() * 3 * sizeof(Vec3);
 }
 

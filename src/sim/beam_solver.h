@@ -80,6 +80,10 @@ class BeamModel {
   const std::vector<std::pair<int32_t, int32_t>>& level_groups() const { return level_groups_; }
   /// Per branch: its lane, group * kLanes + lane.
   const std::vector<int32_t>& branch_slots() const { return slot_; }
+  /// Per lane (group * kLanes + lane): the branch order (Skeleton::level) of its branch, 0 for
+  /// empty lanes; and the number of orders (deepest + 1).
+  const std::vector<uint8_t>& slot_levels() const { return slot_level_; }
+  size_t levels() const { return levels_; }
   /// The modal transitions for dt per lane group, computed once per dt; thread-safe.
   const std::vector<BeamLaneModes>& lane_modes_for(double dt) const;
   size_t bytes() const;
@@ -102,6 +106,8 @@ class BeamModel {
   std::vector<BeamLaneAttach> lane_attach_;
   std::vector<std::pair<int32_t, int32_t>> level_groups_;
   std::vector<int32_t> slot_;
+  std::vector<uint8_t> slot_level_;
+  size_t levels_ = 1;
   void build_lane_groups(const Skeleton& sk, const std::vector<BeamSegment>& segs);
   mutable std::mutex mutex_;
   mutable std::atomic<double> modes_dt_{-1.0};
@@ -135,6 +141,10 @@ class BeamSolver final : public TreeSolver {
   /// stepping): solves K q = f for every mode, iterating the pose-dependent loads `iterations`
   /// times. The same load and pose code as step().
   void solve_static(double t, const WindSampler& wind, int iterations = 8);
+  /// The bend figures of the current pose, from the pose pass itself (BeamLaneBend): the
+  /// largest bend, its segment (the lowest index on ties) and the segments held at max_bend,
+  /// by branch order. No walk over the pose.
+  std::optional<BendStats> bend_stats() const override;
   size_t bytes() const override;
   void set_threads(int threads) override { threads_ = threads < 1 ? 1 : threads; }
 
@@ -151,6 +161,7 @@ class BeamSolver final : public TreeSolver {
   const SwayKernels* kernels_;
   std::vector<BeamLaneState> state_;  ///< per lane group
   std::vector<BeamLaneLoads> load_;   ///< per lane group, scratch
+  std::vector<BeamLaneBend> bend_;    ///< per lane group, from the last pose pass
   std::vector<ExternalLoad> external_;
   Pose pose_;
   WindLattice lattice_;

@@ -68,6 +68,16 @@ struct alignas(64) BeamLaneLoads {
   float moment[9][kLanes];  ///< column-major 3x3: column c = sum F r_c (r from the branch base), N m
 };
 
+/// The bend figures of a lane group's branches from the last pose pass, so that per-step
+/// statistics need no second walk over the pose (BeamSolver::bend_stats): per branch the
+/// largest squared bend angle of its segments (after the max_bend limit), the step (segment
+/// position along the branch) that has it first, and how many segments the limit held.
+struct alignas(64) BeamLaneBend {
+  float max_a2[kLanes];    ///< rad^2
+  float max_step[kLanes];  ///< index k of the BeamLaneStep (exact in a float below 2^24)
+  float limited[kLanes];   ///< segments whose bend was clamped to max_bend
+};
+
 /// How each branch of a lane group hangs on its parent (sim/beam_kernel.h beam_gather_group).
 /// The trunk and empty lanes: parent_slot -1, everything else 0.
 struct alignas(64) BeamLaneAttach {
@@ -110,6 +120,7 @@ struct BeamKernelArgs {
   float* rot = nullptr;   ///< pose: 4 floats per segment (x, y, z, w)
   float* base = nullptr;  ///< pose: 3 floats per segment
   BeamLaneLoads* loads = nullptr;  ///< per group
+  BeamLaneBend* bend = nullptr;    ///< per group: written by each pass
 };
 
 /// kLanes consecutive leaves, structure-of-arrays (sim/leaf_kernel.h). The last block of a tree

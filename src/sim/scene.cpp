@@ -167,6 +167,8 @@ struct Scene::Impl {
     std::shared_ptr<const sim::BeamModel> beam;
     std::shared_ptr<const sim::PaperModel> paper;
     std::shared_ptr<const sim::LeafModel> leaves;
+    /// For solvers that do not measure their bends while posing (paper).
+    std::shared_ptr<const BendMeter> bend_meter;
   };
   struct Instance {
     size_t tmpl = 0;
@@ -223,6 +225,7 @@ struct Scene::Impl {
           tp.beam = std::make_shared<sim::BeamModel>(*tree, td.params.wood, ssim);
         else
           tp.paper = std::make_shared<sim::PaperModel>(*tree, td.params.wood, ssim);
+          tp.bend_meter = std::make_shared<BendMeter>(tree->skeleton);
         tp.leaves = std::make_shared<sim::LeafModel>(*tree, ssim, desc.wind.loop_period);
         tp.tree = std::move(tree);
         ti = templates.size();
@@ -344,6 +347,12 @@ Mat4 Scene::instance_matrix(size_t i) const {
 }
 const WindField& Scene::wind() const { return impl_->wind; }
 double Scene::trunk_frequency_hz(size_t i) const { return impl_->instances.at(i).solver->trunk_frequency_hz(); }
+BendStats Scene::bend_stats(size_t i) const {
+  const Impl::Instance& in = impl_->instances.at(i);
+  if (auto s = in.solver->bend_stats()) return *std::move(s);
+  // The paper solver limits sin(delta / L), not the bend: no segment counts as at a limit.
+  return impl_->templates[in.tmpl].bend_meter->measure(in.solver->pose(), 0.0, 1);
+}
 size_t Scene::template_count() const { return impl_->templates.size(); }
 size_t Scene::memory_bytes() const {
   size_t b = 0;

@@ -3,9 +3,11 @@
 #pragma once
 
 #include <cstddef>
+#include <optional>
 #include <vector>
 
 #include "sim/wind_lattice.h"
+#include "treesway/sim/measure.h"
 #include "treesway/sim/pose.h"
 
 namespace treesway::sim {
@@ -33,6 +35,9 @@ class TreeSolver {
   virtual double trunk_frequency_hz() const { return 0.0; }
   /// Threads the solver may use inside one step (for one big tree); results do not depend on it.
   virtual void set_threads(int threads) { (void)threads; }
+  /// Bend statistics of the current pose when the solver computes them while posing (beam);
+  /// none otherwise (the caller measures the pose, BendMeter).
+  virtual std::optional<BendStats> bend_stats() const { return std::nullopt; }
   /// Bytes of per-instance state (pose included).
   virtual size_t bytes() const = 0;
 };

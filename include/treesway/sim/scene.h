@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "treesway/core/limits.h"
+#include "treesway/sim/measure.h"
 #include "treesway/sim/pose.h"
 #include "treesway/sim/sim_params.h"
 #include "treesway/tree/tree_params.h"
@@ -76,6 +77,12 @@ class Scene {
   /// The first natural sway frequency of tree i's trunk from its modal model (beam solver;
   /// 0 for the paper solver, which has no natural frequency), Hz.
   double trunk_frequency_hz(size_t i) const;
+  /// Bend statistics of tree i's current pose (measure.h): the largest bend of any segment
+  /// against its predecessor and the segments the beam solver holds at `max_bend`, by branch
+  /// order. The beam solver records them while it poses the tree, so this costs a pass over
+  /// its branches, not its segments; for the paper solver the pose is measured (BendMeter),
+  /// with no segment counted as at a limit.
+  BendStats bend_stats(size_t i) const;
   /// Number of distinct tree templates (species x seed) the instances share.
   size_t template_count() const;
   /// Bytes held by the simulation: shared models + per-instance state.

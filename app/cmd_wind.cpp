@@ -16,6 +16,7 @@
 #include "treesway/wind/perlin.h"
 #include "treesway/wind/wind_field.h"
 #include "treesway/wind/wind_params.h"
+#include "wind/wind_param_table.h"
 
 namespace treesway::app {
 namespace {
@@ -34,51 +35,13 @@ struct WindArgs {
   Limits limits;
 };
 
-// Which WindParams field each flag sets, for applying only the given flags over a scene's
-// wind and for naming the flag when validation fails.
-struct FlagField {
-  const char* flag;
-  double WindParams::*field;
-  const char* help;
-};
-const FlagField kNumberFlags[] = {
-    {"--wind-speed", &WindParams::mean_speed, "Mean wind speed at the reference height, m/s (paper mode: V0)"},
-    {"--wind-direction", &WindParams::direction_deg, "Direction the wind blows TO, degrees counter-clockwise from +x"},
-    {"--lacunarity", &WindParams::lacunarity, "Frequency ratio between noise octaves"},
-    {"--persistence", &WindParams::persistence, "Amplitude ratio between octaves (implies --spectrum custom)"},
-    {"--loop-period", &WindParams::loop_period, "Make the wind repeat exactly after this many seconds"},
-    {"--paper-amplitude", &WindParams::paper_amplitude, "Paper mode: A, m/s"},
-    {"--paper-omega", &WindParams::paper_omega, "Paper mode: omega, rad/s"},
-    {"--paper-phase", &WindParams::paper_phase, "Paper mode: alpha, rad"},
-    {"--paper-noise-scale", &WindParams::paper_noise_scale, "Paper mode: s, m/s"},
-    {"--paper-noise-frequency", &WindParams::paper_noise_frequency, "Paper mode: noise lattice points per second, Hz"},
-    {"--turbulence", &WindParams::turbulence_intensity, "Turbulence intensity sigma_u / U at the reference height"},
-    {"--lateral-ratio", &WindParams::lateral_ratio, "sigma_v / sigma_u (cross-wind turbulence)"},
-    {"--vertical-ratio", &WindParams::vertical_ratio, "sigma_w / sigma_u (vertical turbulence)"},
-    {"--gust-length", &WindParams::gust_length, "Size of the largest eddies (noise lattice spacing), m"},
-    {"--roughness", &WindParams::roughness_length, "Roughness length z0 of the log profile, m"},
-    {"--ref-height", &WindParams::reference_height, "Height where --speed holds, m"},
-    {"--wander", &WindParams::wander_deg, "RMS wander of the mean direction, degrees"},
-    {"--wander-period", &WindParams::wander_period, "Time scale of the direction's wander, s"},
-    {"--gust-interval", &WindParams::gust_interval, "Gust-event slot length, s"},
-    {"--gust-probability", &WindParams::gust_probability, "Chance of a gust event per slot"},
-    {"--gust-strength", &WindParams::gust_strength, "Gust-event peak as a fraction of the mean speed"},
-    {"--gust-rise", &WindParams::gust_rise, "Gust-event rise time, s"},
-    {"--gust-hold", &WindParams::gust_hold, "Gust-event hold time, s"},
-    {"--gust-fall", &WindParams::gust_fall, "Gust-event fall time, s"},
-};
-
+// The flag of each [wind] key that has one (wind/wind_param_table.h), for applying only the
+// given flags over a scene's wind and for naming the flag when validation fails.
 const std::map<std::string, std::string>& field_to_flag() {
   static const std::map<std::string, std::string> m = [] {
     std::map<std::string, std::string> r;
-    const char* fields[] = {"mean_speed", "direction_deg", "lacunarity", "persistence", "loop_period",
-                            "paper_amplitude", "paper_omega", "paper_phase", "paper_noise_scale",
-                            "paper_noise_frequency", "turbulence_intensity", "lateral_ratio", "vertical_ratio",
-                            "gust_length", "roughness_length", "reference_height", "wander_deg", "wander_period",
-                            "gust_interval", "gust_probability", "gust_strength", "gust_rise", "gust_hold",
-                            "gust_fall"};
-    for (size_t i = 0; i < std::size(fields); ++i) r[fields[i]] = kNumberFlags[i].flag;
-    r["octaves"] = "--octaves";
+    for (const WindParamInfo& row : wind_param_table())
+      if (*row.flag) r[row.key] = row.flag;
     return r;
   }();
   return m;
@@ -187,9 +150,11 @@ void run(WindArgs& a, CLI::App* c) {
     if (c->count("--wind-speed")) throw InputError({"", 0, "--beaufort"}, "give either --beaufort or --wind-speed, not both");
     apply_beaufort(w, a.beaufort);
   }
-  for (const auto& f : kNumberFlags)
-    if (c->count(f.flag)) w.*(f.field) = a.w.*(f.field);
-  if (c->count("--octaves")) w.octaves = a.w.octaves;
+  for (const WindParamInfo& r : wind_param_table()) {
+    if (!*r.flag || !c->count(r.flag)) continue;
+    if (auto m = std::get_if<double WindParams::*>(&r.member)) w.**m = a.w.**m;
+    if (auto i = std::get_if<int WindParams::*>(&r.member)) w.**i = a.w.**i;
+  }
   if (!a.mode.empty()) w.mode = a.mode == "paper" ? WindMode::Paper : WindMode::Field;
   if (!a.profile.empty()) w.profile = a.profile == "uniform" ? WindProfile::Uniform : WindProfile::Log;
   if (!a.paper_noise.empty()) w.paper_noise = a.paper_noise == "value" ? PaperNoise::Value : PaperNoise::Gradient;
@@ -339,14 +304,15 @@ RegisterCommand reg(20, [](CLI::App& root) {
   c->add_option("--profile", a->profile, "log (default) or uniform")->check(CLI::IsMember({"log", "uniform"}));
   c->add_option("--paper-noise", a->paper_noise, "Paper mode noise: gradient (default) or value")
       ->check(CLI::IsMember({"gradient", "value"}));
-  c->add_option("--octaves", a->w.octaves, "Noise octaves (1..12)");
-  for (const auto& f : kNumberFlags) {
+  for (const WindParamInfo& r : wind_param_table()) {
+    if (!*r.flag) continue;
     // --speed and --direction: the names this command had before the wind flags were the same
     // on every command; kept as aliases.
-    std::string names = f.flag;
+    std::string names = r.flag;
     if (names == "--wind-speed") names += ",--speed";
     if (names == "--wind-direction") names += ",--direction";
-    c->add_option(names, a->w.*(f.field), f.help);
+    if (auto m = std::get_if<double WindParams::*>(&r.member)) c->add_option(names, a->w.**m, r.flag_help);
+    if (auto i = std::get_if<int WindParams::*>(&r.member)) c->add_option(names, a->w.**i, r.flag_help);
   }
   c->add_flag("-q,--quiet", a->quiet, "Print nothing but the --lattice values when no file is written");
   add_limit_options(c, a->limits);

@@ -7,10 +7,12 @@
 
 #include <cstdlib>
 #include <fstream>
+#include <set>
 #include <sstream>
 #include <string>
 
 #include "sim/sim_param_table.h"
+#include "wind/wind_param_table.h"
 #include "treesway/core/error.h"
 #include "treesway/sim/scene.h"
 
@@ -18,8 +20,11 @@ using namespace treesway;
 
 namespace {
 
-const char* kBegin = "<!-- generated from src/sim/sim_param_table.cpp by tests/params_docs_test.cpp; do not edit -->\n";
 const char* kEnd = "<!-- end of generated table -->\n";
+
+std::string begin_marker(const std::string& source) {
+  return "<!-- generated from " + source + " by tests/params_docs_test.cpp; do not edit -->\n";
+}
 
 std::string read(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
@@ -28,13 +33,18 @@ std::string read(const std::string& path) {
   return s.str();
 }
 
-void expect_generated(const std::string& doc, const std::string& table) {
+// `source` names the table in the begin marker ("src/sim/sim_param_table.cpp", or with the
+// section for a doc that holds several tables of one source).
+void expect_generated(const std::string& doc, const std::string& table,
+                      const std::string& source = "src/sim/sim_param_table.cpp") {
   const std::string path = std::string(TREESWAY_SOURCE_DIR) + "/" + doc;
   std::string text = read(path);
-  const size_t b = text.find(kBegin), e = text.find(kEnd);
-  ASSERT_NE(b, std::string::npos) << path << " lacks the marker " << kBegin;
+  const std::string begin = begin_marker(source);
+  const size_t b = text.find(begin);
+  ASSERT_NE(b, std::string::npos) << path << " lacks the marker " << begin;
+  const size_t e = text.find(kEnd, b);
   ASSERT_NE(e, std::string::npos) << path << " lacks the marker " << kEnd;
-  const size_t from = b + std::string(kBegin).size();
+  const size_t from = b + begin.size();
   if (const char* u = std::getenv("TREESWAY_UPDATE_DOCS"); u && std::string(u) == "1") {
     text.replace(from, e - from, table);
     std::ofstream(path, std::ios::binary) << text;
@@ -46,6 +56,59 @@ void expect_generated(const std::string& doc, const std::string& table) {
 }
 
 TEST(ParamsDocs, SimTableInSceneFormatIsGenerated) { expect_generated("docs/scene-format.md", sim::sim_params_markdown()); }
+
+TEST(ParamsDocs, WindTablesInWindFormatAreGenerated) {
+  expect_generated("docs/wind-format.md", wind_params_markdown(WindSection::both),
+                   "src/wind/wind_param_table.cpp (both modes)");
+  expect_generated("docs/wind-format.md", wind_params_markdown(WindSection::paper),
+                   "src/wind/wind_param_table.cpp (paper mode)");
+  expect_generated("docs/wind-format.md", wind_params_markdown(WindSection::field),
+                   "src/wind/wind_param_table.cpp (field mode)");
+}
+
+// Every numeric [wind] row: a value above its range is rejected from a scene file, from code
+// and (where the row has a flag) from `treesway wind`'s flag alike, each naming the key.
+TEST(ParamsTable, WindValuesOutOfRangeFailFromFilesAndFromCodeAlike) {
+  const std::string dir = ::testing::TempDir();
+  int checked = 0;
+  for (const WindParamInfo& r : wind_param_table()) {
+    if (!is_number(r)) continue;
+    const double bad = r.hi + 1.0;
+    WindParams p;
+    if (auto m = std::get_if<double WindParams::*>(&r.member)) p.**m = bad;
+    if (auto i = std::get_if<int WindParams::*>(&r.member)) p.**i = int(bad);
+    try {
+      validate(p);
+      ADD_FAILURE() << r.key << " = " << bad << " accepted from code";
+    } catch (const InputError& e) {
+      EXPECT_EQ(e.where().key, r.key) << e.what();
+    }
+    const std::string file = dir + "/wind_table_" + r.key + ".toml";
+    const bool is_int = std::holds_alternative<int WindParams::*>(r.member);
+    std::ofstream(file) << "[wind]\n"
+                        << (std::string(r.key) == "persistence" ? "spectrum = \"custom\"\n" : "") << r.key << " = "
+                        << (is_int ? std::to_string(int(bad)) : std::to_string(bad)) << "\n[[tree]]\npreset = \"birch\"\n";
+    try {
+      (void)load_scene_file(file);
+      ADD_FAILURE() << r.key << " = " << bad << " accepted from a file";
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(std::string("wind.") + r.key), std::string::npos) << e.what();
+    }
+    {  // and just below the lower bound (at it, for an open one)
+      WindParams q;
+      const double low = r.open_lo ? r.lo : r.lo - 1.0;
+      if (auto m = std::get_if<double WindParams::*>(&r.member)) q.**m = low;
+      if (auto i = std::get_if<int WindParams::*>(&r.member)) q.**i = int(low);
+      if (!(r.zero_is_off && low == 0.0)) EXPECT_THROW(validate(q), InputError) << r.key << " = " << low;
+    }
+    ++checked;
+  }
+  EXPECT_GE(checked, 20);
+  // Every flag is a distinct name.
+  std::set<std::string> flags;
+  for (const WindParamInfo& r : wind_param_table())
+    if (*r.flag) EXPECT_TRUE(flags.insert(r.flag).second) << r.flag;
+}
 
 // Every row: its upper bound + something is rejected from a scene file and from code, and
 // both errors name the key.

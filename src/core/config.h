@@ -23,6 +23,10 @@ toml::table parse(const std::string& text, const std::string& file);
 /// a regular file (directories, devices such as /dev/zero, pipes) and files larger than
 /// `max_bytes` (the message names the --max-file-size flag); `what` names the kind of file
 /// in messages ("tree file", "scene file").
+/// `v` as %g writes it, without the exponent's sign and padding (1e6, 1e-6): how the docs'
+/// generated tables and range messages write numbers.
+std::string short_number(double v);
+
 std::string read_input_file(const std::string& path, size_t max_bytes, const std::string& what);
 /// Reads and parses a file (read_input_file); a missing or unreadable file is an InputError naming it.
 toml::table parse_file(const std::string& path, size_t max_bytes, const std::string& what = "file");

@@ -2,6 +2,8 @@
 
 #include <cstdio>
 
+#include "core/config.h"
+
 namespace treesway::sim {
 
 const std::vector<SimParamInfo>& sim_param_table() {
@@ -49,19 +51,7 @@ const std::vector<SimParamInfo>& sim_param_table() {
 }
 
 namespace {
-// %g without the exponent's sign and padding: 1e6, 1e-6.
-std::string num(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%g", v);
-  std::string s = buf;
-  const size_t e = s.find('e');
-  if (e == std::string::npos) return s;
-  std::string exp = s.substr(e + 1);
-  const bool negative = exp[0] == '-';
-  exp = exp.substr(exp[0] == '-' || exp[0] == '+' ? 1 : 0);
-  while (exp.size() > 1 && exp[0] == '0') exp.erase(0, 1);
-  return s.substr(0, e + 1) + (negative ? "-" : "") + exp;
-}
+std::string num(double v) { return config::short_number(v); }
 }  // namespace
 
 std::string sim_params_markdown() {

@@ -22,6 +22,8 @@
 #include <fstream>
 
 #include "io/gltf_joints.h"
+#include "sim/sim_param_table.h"
+#include "wind/wind_param_table.h"
 #include "treesway/core/error.h"
 #include "treesway/io/gltf_export.h"
 #include "treesway/sim/pose.h"
@@ -569,6 +571,15 @@ TEST(GltfSceneExport, LoopSeamWithTheSimulation) {
   EXPECT_DOUBLE_EQ(wind.Get("loop_period").GetNumberAsDouble(), 1.0);
   EXPECT_TRUE(m.asset.extras.Get("sim").Has("solver"));
   EXPECT_TRUE(m.asset.extras.Get("treesway_export").Get("loop").Get<bool>());
+  // Every [wind] and [sim] key of the scene format is recorded under its file key.
+  // (`beaufort` is not a parameter: it sets mean_speed, which is recorded.)
+  for (const WindParamInfo& r : wind_param_table())
+    if (std::string(r.key) != "beaufort") {
+      EXPECT_TRUE(wind.Has(r.key)) << "extras.wind lacks " << r.key;
+    }
+  for (const sim::SimParamInfo& r : sim::sim_param_table())
+    EXPECT_TRUE(m.asset.extras.Get("sim").Has(r.key)) << "extras.sim lacks " << r.key;
+  EXPECT_DOUBLE_EQ(m.asset.extras.Get("sim").Get("max_bend").GetNumberAsDouble(), desc.sim.max_bend_deg);
 }
 
 TEST(GltfSceneExport, ForestIsOneFileWithANodePerTree) {

@@ -8,73 +8,41 @@
 #include <map>
 
 #include "io/gltf_joints.h"
+#include "sim/sim_param_table.h"
 #include "treesway/core/error.h"
 #include "treesway/io/atomic_file.h"
 #include "treesway/io/gltf_export.h"
 #include "treesway/sim/scene.h"
+#include "wind/wind_param_table.h"
 
 namespace treesway {
 namespace {
 
+// The [wind] and [sim] tables as a scene file writes them (the keys of wind_param_table and
+// sim_param_table, so every parameter is there under its file key and none can be missed),
+// plus what the run derived from them.
 nlohmann::json wind_json(const WindParams& w, uint64_t seed) {
-  return {{"seed", seed},
-          {"mode", to_string(w.mode)},
-          {"mean_speed", w.mean_speed},
-          {"direction_deg", w.direction_deg},
-          {"octaves", w.octaves},
-          {"lacunarity", w.lacunarity},
-          {"spectrum", to_string(w.spectrum)},
-          {"persistence", w.persistence},
-          {"effective_persistence", w.effective_persistence()},
-          {"loop_period", w.loop_period},
-          {"paper_amplitude", w.paper_amplitude},
-          {"paper_omega", w.paper_omega},
-          {"paper_phase", w.paper_phase},
-          {"paper_noise_scale", w.paper_noise_scale},
-          {"paper_noise_frequency", w.paper_noise_frequency},
-          {"paper_noise", to_string(w.paper_noise)},
-          {"turbulence_intensity", w.turbulence_intensity},
-          {"lateral_ratio", w.lateral_ratio},
-          {"vertical_ratio", w.vertical_ratio},
-          {"gust_length", w.gust_length},
-          {"profile", to_string(w.profile)},
-          {"roughness_length", w.roughness_length},
-          {"reference_height", w.reference_height},
-          {"wander_deg", w.wander_deg},
-          {"wander_period", w.wander_period},
-          {"gust_interval", w.gust_interval},
-          {"gust_probability", w.gust_probability},
-          {"gust_strength", w.gust_strength},
-          {"gust_rise", w.gust_rise},
-          {"gust_hold", w.gust_hold},
-          {"gust_fall", w.gust_fall}};
+  nlohmann::json j = {{"seed", seed},
+                      {"mode", to_string(w.mode)},
+                      {"spectrum", to_string(w.spectrum)},
+                      {"paper_noise", to_string(w.paper_noise)},
+                      {"profile", to_string(w.profile)},
+                      {"effective_persistence", w.effective_persistence()}};
+  for (const WindParamInfo& r : wind_param_table()) {
+    if (auto m = std::get_if<double WindParams::*>(&r.member)) j[r.key] = w.**m;
+    if (auto i = std::get_if<int WindParams::*>(&r.member)) j[r.key] = w.**i;
+  }
+  return j;
 }
 
 nlohmann::json sim_json(const SimParams& p, double dt) {
-  return {{"solver", solver_name(p.solver)},
-          {"dt", dt},
-          {"air_density", p.air_density},
-          {"bark_drag_coefficient", p.bark_drag_coefficient},
-          {"bark_lift_coefficient", p.bark_lift_coefficient},
-          {"leaf_drag_coefficient", p.leaf_drag_coefficient},
-          {"leaf_lift_coefficient", p.leaf_lift_coefficient},
-          {"leaf_frequency_hz", p.leaf_frequency_hz},
-          {"leaf_frequency_spread", p.leaf_frequency_spread},
-          {"leaf_damping_ratio", p.leaf_damping_ratio},
-          {"leaf_areal_density", p.leaf_areal_density},
-          {"leaf_max_angle_deg", p.leaf_max_angle_deg},
-          {"leaf_twist_ratio", p.leaf_twist_ratio},
-          {"leaf_flutter", p.leaf_flutter},
-          {"max_bend_deg", p.max_bend_deg},
-          {"wind_lattice", p.wind_lattice},
-          {"wind_sample_dt", p.wind_sample_dt},
-          {"paper_restoring", p.paper_restoring},
-          {"paper_damping", p.paper_damping},
-          {"paper_drag_coefficient", p.paper_drag_coefficient},
-          {"paper_lift_coefficient", p.paper_lift_coefficient},
-          {"paper_max_sine", p.paper_max_sine},
-          {"beam_max_dt", p.beam_max_dt},
-          {"paper_max_dt", p.paper_max_dt}};
+  nlohmann::json j = {{"solver", solver_name(p.solver)}, {"dt", dt}};
+  for (const sim::SimParamInfo& r : sim::sim_param_table()) {
+    if (auto m = std::get_if<double SimParams::*>(&r.member)) j[r.key] = p.**m;
+    if (auto i = std::get_if<int SimParams::*>(&r.member)) j[r.key] = p.**i;
+    if (auto b = std::get_if<bool SimParams::*>(&r.member)) j[r.key] = p.**b;
+  }
+  return j;
 }
 
 }  // namespace

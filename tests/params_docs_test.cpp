@@ -11,7 +11,9 @@
 #include <sstream>
 #include <string>
 
+#include "ifs/ifs_param_table.h"
 #include "sim/sim_param_table.h"
+#include "tree/tree_param_table.h"
 #include "wind/wind_param_table.h"
 #include "treesway/core/error.h"
 #include "treesway/sim/scene.h"
@@ -141,3 +143,63 @@ TEST(ParamsTable, SimValuesOutOfRangeFailFromFilesAndFromCodeAlike) {
 }
 
 }  // namespace
+
+namespace {
+// One tree-file section's rows: each value above its range is rejected from a file and from
+// code (validate(TreeParams)) alike, both naming the key.
+template <class S, class Set>
+int check_tree_rows(const std::vector<config::ParamRow<S>>& rows, const std::string& section, bool array, Set set) {
+  int checked = 0;
+  for (const config::ParamRow<S>& r : rows) {
+    if (std::holds_alternative<bool S::*>(r.member)) continue;
+    const double bad = r.hi + 1.0;
+    const bool is_vec3 = std::holds_alternative<Vec3 S::*>(r.member);
+    const bool is_int = std::holds_alternative<int S::*>(r.member) || r.whole;
+    const std::string value = is_vec3 ? "[" + std::to_string(bad) + ", 0, 0]"
+                              : is_int ? std::to_string(int(bad))
+                                       : std::to_string(bad);
+    const std::string text = (array ? "[[" + section + "]]\n" : "[" + section + "]\n") + r.key + " = " + value + "\n";
+    try {
+      (void)parse_tree_params(text, "rows.toml");
+      ADD_FAILURE() << section << "." << r.key << " = " << value << " accepted from a file";
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(r.key), std::string::npos) << e.what();
+    }
+    TreeParams p = load_preset("birch");
+    S& s = set(p);
+    if (auto m = std::get_if<float S::*>(&r.member)) s.**m = float(bad);
+    if (auto d = std::get_if<double S::*>(&r.member)) s.**d = bad;
+    if (auto i = std::get_if<int S::*>(&r.member)) s.**i = int(bad);
+    if (auto v = std::get_if<Vec2 S::*>(&r.member)) (s.**v)[1] = float(bad);
+    if (auto v = std::get_if<Vec3 S::*>(&r.member)) (s.**v)[0] = float(bad);
+    try {
+      validate(p);
+      ADD_FAILURE() << section << "." << r.key << " = " << bad << " accepted from code";
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(r.key), std::string::npos) << e.what();
+    }
+    ++checked;
+  }
+  return checked;
+}
+}  // namespace
+
+TEST(ParamsTable, TreeValuesOutOfRangeFailFromFilesAndFromCodeAlike) {
+  int n = 0;
+  n += check_tree_rows(ifs::trunk_rows(), "trunk", false, [](TreeParams& p) -> ifs::TrunkParams& { return p.ifs.trunk; });
+  n += check_tree_rows(ifs::apex_rows(), "apex", false, [](TreeParams& p) -> ifs::ApexParams& { return p.ifs.apex; });
+  n += check_tree_rows(ifs::map_rows(), "maps", true, [](TreeParams& p) -> ifs::MapGroup& { return p.ifs.maps.at(0); });
+  n += check_tree_rows(leaf_rows(), "leaves", false, [](TreeParams& p) -> LeafParams& { return p.leaves; });
+  n += check_tree_rows(shoot_rows(), "shoots", false, [](TreeParams& p) -> ShootParams& { return p.shoots; });
+  n += check_tree_rows(wood_rows(), "wood", false, [](TreeParams& p) -> WoodParams& { return p.wood; });
+  EXPECT_GE(n, 55);
+  // The drift this table removed: wood.density was [1, 5000] from a file, anything above 0
+  // from code; leaves.areal_density was never checked from code.
+  TreeParams p = load_preset("oak");
+  p.wood.density = 0.5;
+  EXPECT_THROW(validate(p.wood), InputError);
+  p = load_preset("oak");
+  p.leaves.areal_density = 9.0f;
+  EXPECT_THROW(generate_tree(p, 1), InputError);
+  EXPECT_NO_THROW(validate(load_preset("oak")));
+}

@@ -2,6 +2,8 @@
 #include "treesway/core/det_math.h"
 #include "treesway/ifs/ifs.h"
 
+#include "ifs/ifs_param_table.h"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -142,52 +144,14 @@ void check_contraction(const IfsParams& p) {
 }
 
 void validate(const IfsParams& p) {
-  const SourceLocation none;
   require_range(p.depth, 0, 8, "depth");
-  const TrunkParams& t = p.trunk;
-  require_range(t.length, 0.01, 200.0, "trunk.length", none, "m");
-  require_range(t.length_variation, 0.0, 0.9, "trunk.length_variation");
-  require_range(t.radius, 0.0005, 10.0, "trunk.radius", none, "m");
-  require_range(t.min_radius, 0.00005, 0.1, "trunk.min_radius", none, "m");
-  for (int k = 0; k < 2; ++k) {
-    require_range(t.taper[k], 0.0, 0.99, "trunk.taper");
-    require_range(t.taper_shape[k], 0.2, 3.0, "trunk.taper_shape");
-    require_range(t.segments[k], 1.0, 64.0, "trunk.segments");
-    require_range(t.gravitropism[k], -90.0, 90.0, "trunk.gravitropism", none, "deg/m");
-    require_range(t.wobble_deg[k], 0.0, 45.0, "trunk.wobble", none, "deg");
-  }
-  require_range(t.phototropism, -90.0, 90.0, "trunk.phototropism", none, "deg/m");
+  config::check_rows(p.trunk, trunk_rows(), "trunk.");
   for (const MapGroup& g : p.maps) {
-    const SourceLocation& w = g.where;
-    require_range(g.nodes, 1, 1000, "nodes", w);
-    require_range(g.per_node, 1, 64, "per_node", w);
-    require_range(g.level_min, 0, 255, "levels", w);
-    require_range(g.level_max, g.level_min, 255, "levels", w);
-    for (int k = 0; k < 2; ++k) {
-      require_range(g.attach[k], 0.0, 1.0, "attach", w);
-      require_range(g.angle_deg[k], 0.0, 180.0, "angle", w, "deg");
-      require_range(g.length_scale[k], 0.0001, 10.0, "length_scale", w);
-      require_range(g.radius_scale[k], 0.0001, 10.0, "radius_scale", w);
-    }
-    require_range(g.attach_variation, 0.0, 1.0, "attach_variation", w);
-    require_range(g.angle_variation_deg, 0.0, 90.0, "angle_variation", w, "deg");
-    require_range(g.divergence_deg, -360.0, 360.0, "divergence", w, "deg");
-    require_range(g.divergence_variation_deg, 0.0, 180.0, "divergence_variation", w, "deg");
-    require_range(g.roll_deg, -360.0, 360.0, "roll", w, "deg");
-    require_range(g.roll_variation_deg, 0.0, 180.0, "roll_variation", w, "deg");
-    require_range(g.length_variation, 0.0, 1.0, "length_variation", w);
-    require_range(g.radius_variation, 0.0, 1.0, "radius_variation", w);
-    require_range(g.gravitropism, -90.0, 90.0, "gravitropism", w, "deg/m");
+    config::check_rows(g, map_rows(), "", g.where);
+    require_range(g.level_min, 0, 255, "levels", g.where);
+    require_range(g.level_max, g.level_min, 255, "levels", g.where);
   }
-  const ApexParams& a = p.apex;
-  require_range(a.angle_deg, 0.0, 180.0, "apex.angle", a.where, "deg");
-  require_range(a.angle_variation_deg, 0.0, 90.0, "apex.angle_variation", a.where, "deg");
-  require_range(a.divergence_deg, -360.0, 360.0, "apex.divergence", a.where, "deg");
-  require_range(a.divergence_variation_deg, 0.0, 180.0, "apex.divergence_variation", a.where, "deg");
-  require_range(a.length_scale, 0.0001, 10.0, "apex.length_scale", a.where);
-  require_range(a.length_variation, 0.0, 1.0, "apex.length_variation", a.where);
-  require_range(a.radius_scale, 0.0001, 10.0, "apex.radius_scale", a.where);
-  require_range(a.radius_variation, 0.0, 1.0, "apex.radius_variation", a.where);
+  config::check_rows(p.apex, apex_rows(), "apex.", p.apex.where);
   check_contraction(p);
 }
 

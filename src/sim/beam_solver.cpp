@@ -116,10 +116,7 @@ BeamModel::BeamModel(const Tree& tree, const WoodParams& wood, const SimParams& 
   const Skeleton& sk = tree.skeleton;
   const size_t n = sk.size();
   TREESWAY_CHECK(n > 0 && !sk.branches.empty(), "a tree needs at least one segment and one branch");
-  require_positive(wood.youngs_modulus, "wood.youngs_modulus", {}, "Pa");
-  require_positive(wood.density, "wood.density", {}, "kg/m^3");
-  require_range(wood.damping_ratio, 0.0, 2.0, "wood.damping_ratio");
-  require_range(wood.root_stiffness, 0.0, 1.0e12, "wood.root_stiffness", {}, "N m/rad");
+  validate(wood);  // the ranges a tree file allows
   zeta_ = wood.damping_ratio;
   max_bend_ = static_cast<float>(radians(sim.max_bend_deg));
   lattice_n_ = sim.wind_lattice;

@@ -26,7 +26,7 @@ namespace treesway::sim {
 
 PaperModel::PaperModel(const Tree& tree, const WoodParams& wood, const SimParams& sim) : sim_(sim) {
   validate_sim_params(sim);
-  require_positive(wood.youngs_modulus, "wood.youngs_modulus", {}, "Pa");
+  validate(wood);  // the ranges a tree file allows
   const Skeleton& sk = tree.skeleton;
   TREESWAY_CHECK(sk.size() > 0, "a tree needs a segment");
   segs_.resize(sk.size());

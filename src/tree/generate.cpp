@@ -5,39 +5,10 @@
 #include "treesway/core/det_math.h"
 #include "treesway/core/rng.h"
 #include "treesway/tree/tree_params.h"
+#include "tree/tree_param_table.h"
 
 namespace treesway {
 namespace {
-
-void validate_leaves(const LeafParams& l) {
-  const SourceLocation none;
-  require_range(l.count, 0, 10000, "leaves.count");
-  require_range(l.density, 0.0, 10000.0, "leaves.density", none, "1/m");
-  require_range(l.start, 0.0, 1.0, "leaves.start");
-  require_range(l.size, 0.001, 2.0, "leaves.size", none, "m");
-  require_range(l.size_variation, 0.0, 0.9, "leaves.size_variation");
-  require_range(l.aspect, 0.01, 4.0, "leaves.aspect");
-  require_range(l.angle_deg, 0.0, 180.0, "leaves.angle", none, "deg");
-  require_range(l.angle_variation_deg, 0.0, 90.0, "leaves.angle_variation", none, "deg");
-  require_range(l.phyllotaxis_deg, -360.0, 360.0, "leaves.phyllotaxis", none, "deg");
-  require_range(l.twist_variation_deg, 0.0, 180.0, "leaves.twist_variation", none, "deg");
-  require_range(l.tint_variation, 0.0, 1.0, "leaves.tint_variation");
-  require_range(l.max_radius, 0.0, 0.5, "leaves.max_radius", none, "m");
-  require_range(l.pipe_ratio, 0.0, 10.0, "leaves.pipe_ratio", none, "m^2/cm^2");
-}
-
-void validate_shoots(const ShootParams& s) {
-  const SourceLocation none;
-  require_range(s.spacing, 0.0, 10.0, "shoots.spacing", none, "m");
-  require_range(s.length, 0.001, 2.0, "shoots.length", none, "m");
-  require_range(s.length_variation, 0.0, 0.9, "shoots.length_variation");
-  require_range(s.angle_deg, 0.0, 180.0, "shoots.angle", none, "deg");
-  require_range(s.angle_variation_deg, 0.0, 90.0, "shoots.angle_variation", none, "deg");
-  require_range(s.divergence_deg, -360.0, 360.0, "shoots.divergence", none, "deg");
-  require_range(s.gravitropism_deg, -180.0, 180.0, "shoots.gravitropism", none, "deg");
-  require_range(s.leaves, 1, 100, "shoots.leaves");
-  require_range(s.leaf_spread_deg, 0.0, 180.0, "shoots.leaf_spread", none, "deg");
-}
 
 constexpr uint64_t kLeafCountSalt = 0x1EAFC0u, kLeafPlaceSalt = 0x1EAF91u, kShootPlaceSalt = 0x5400751u;
 constexpr float kDeg = kPiF / 180.0f;
@@ -253,8 +224,8 @@ void grow_leaves(const LeafParams& l, const ShootParams& sh, uint64_t seed, cons
 }  // namespace
 
 Tree generate_tree(const TreeParams& params, uint64_t seed, const Limits& limits) {
-  validate_leaves(params.leaves);
-  validate_shoots(params.shoots);
+  config::check_rows(params.leaves, leaf_rows(), "leaves.");
+  config::check_rows(params.shoots, shoot_rows(), "shoots.");
   Tree tree;
   tree.seed = seed;
   ifs::grow_skeleton(params.ifs, seed, limits, tree.skeleton);

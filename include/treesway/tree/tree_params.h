@@ -91,6 +91,10 @@ TreeParams load_tree_file(const std::string& path, size_t max_file_bytes = Limit
 /// Parses tree description text; `source_name` is used in error messages.
 TreeParams parse_tree_params(const std::string& text, const std::string& source_name);
 
+/// Throws InputError (naming the section and key, e.g. leaves.size) unless every value lies in
+/// the range a tree file allows: the same table checks files and values set from code.
+void validate(const TreeParams& params);
+
 /// Grows the tree: deterministic IFS iteration into a skeleton, then leaves.
 /// Throws InputError when the tree would exceed limits.max_segments / max_leaves.
 Tree generate_tree(const TreeParams& params, uint64_t seed, const Limits& limits = {});

@@ -7,8 +7,8 @@
 namespace treesway {
 
 struct WoodParams {
-  double youngs_modulus = 8.0e9;  ///< E, Pa. Allowed (0, 1e12].
-  double density = 850.0;         ///< green wood density, kg/m^3. Allowed (0, 5000].
+  double youngs_modulus = 8.0e9;  ///< E, Pa. Allowed [1e6, 1e12].
+  double density = 850.0;         ///< green wood density, kg/m^3. Allowed [1, 5000].
   double damping_ratio = 0.08;    ///< structural damping ratio zeta (trees: ~0.03 to 0.15). Allowed [0, 2].
   /// Root-plate anchorage: rotational stiffness of the trunk's base, N m / rad; 0 = rigidly
   /// clamped (the beam-theory reference). Tree-pulling and sway studies find the root plate
@@ -16,5 +16,10 @@ struct WoodParams {
   /// Physiology 19: 141-151; Forests 2020, 11(9): 915). Beam solver only. Allowed [0, 1e12].
   double root_stiffness = 0.0;
 };
+
+/// Throws InputError (naming wood.KEY) unless every field lies in the range a tree file
+/// allows (docs/tree-format.md [wood]); the solvers call it, so values set from code are held
+/// to the same ranges as a file's.
+void validate(const WoodParams& w);
 
 }  // namespace treesway

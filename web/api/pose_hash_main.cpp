@@ -2,7 +2,10 @@
 // file through the same C API as the page and prints what the page prints for it, so the two
 // can be compared: the pose hash after each requested step count.
 //   treesway_web_hash SCENE.toml DT STEPS [STEPS ...]
+// Also prints the time of tsw_sim_new and of each stretch of steps (ms a step), the native
+// figures that web/test/step_bench.mjs gives for the browser module.
 // Exit 2 on bad input (the message names what), 0 otherwise.
+#include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <string>
@@ -20,12 +23,19 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "treesway_web_hash: DT '%s' is not a number\n", argv[2]);
     return 2;
   }
+  using clock = std::chrono::steady_clock;
+  const auto ms_since = [](clock::time_point t) {
+    return std::chrono::duration<double, std::milli>(clock::now() - t).count();
+  };
+  const auto t_new = clock::now();
   tsw_sim* sim = tsw_sim_new(argv[1], dt);
+  const double new_ms = ms_since(t_new);
   if (!sim) {
     std::fprintf(stderr, "treesway_web_hash: %s\n", tsw_error());
     return 2;
   }
-  std::printf("kernels %s, %d segments, %d leaves\n", tsw_kernel_isa(), tsw_segment_count(sim), tsw_leaf_count(sim));
+  std::printf("kernels %s, %d segments, %d leaves, tsw_sim_new %.0f ms\n", tsw_sim_kernels(sim), tsw_segment_count(sim),
+              tsw_leaf_count(sim), new_ms);
   long done = 0;
   for (int a = 3; a < argc; ++a) {
     const long want = std::strtol(argv[a], &end, 10);
@@ -34,13 +44,15 @@ int main(int argc, char** argv) {
       tsw_sim_free(sim);
       return 2;
     }
+    const auto t_step = clock::now();
     if (tsw_sim_step(sim, int(want - done)) != 0) {
       std::fprintf(stderr, "treesway_web_hash: %s\n", tsw_error());
       tsw_sim_free(sim);
       return 1;
     }
+    const double step_ms = want > done ? ms_since(t_step) / double(want - done) : 0.0;
     done = want;
-    std::printf("steps %ld hash %s\n", done, tsw_pose_hash(sim));
+    std::printf("steps %ld hash %s (%.3f ms a step)\n", done, tsw_pose_hash(sim), step_ms);
   }
   tsw_sim_free(sim);
   return 0;

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <exception>
 #include <string>
@@ -93,6 +94,10 @@ tsw_sim* make_sim(const char* path, double dt) {
   if (!(dt > 0.0) || !std::isfinite(dt)) throw InputError("dt: must be a positive finite number of seconds");
   SceneDesc desc = load_scene_file(path);
   validate_dt(desc.sim, dt, "dt");
+#ifndef __EMSCRIPTEN__
+  // Natively (treesway_web_hash) the kernels can be lowered as for the command-line tool.
+  if (const char* env = std::getenv("TREESWAY_SIMD")) desc.sim.kernels = parse_sway_isa(env, "TREESWAY_SIMD");
+#endif
   auto* s = new tsw_sim(desc, dt);
   try {
     const Tree& tree = s->scene.tree(0);
@@ -150,6 +155,7 @@ extern "C" {
 const char* tsw_error(void) { return g_error.c_str(); }
 const char* tsw_version(void) { return "0.1.0"; }
 const char* tsw_kernel_isa(void) { return treesway::sway_kernel_isa(); }
+const char* tsw_sim_kernels(const tsw_sim* sim) { return treesway::sway_kernel_isa(sim->scene.desc().sim.kernels); }
 
 const char* tsw_presets(void) {
   static std::string text;

@@ -24,7 +24,8 @@ typedef struct tsw_sim tsw_sim;
 /// Message of the last failed call ("" when the last call succeeded).
 const char* tsw_error(void);
 const char* tsw_version(void);
-/// "portable" in the browser; "avx512" / "avx2" / "portable" natively (TREESWAY_SIMD lowers it).
+/// The widest sway kernels of this build and machine: "wasm-simd128" (the SIMD module) or
+/// "portable" in the browser; "avx512" / "avx2" / "portable" natively.
 const char* tsw_kernel_isa(void);
 /// The shipped presets, one "name<TAB>description" line each.
 const char* tsw_presets(void);
@@ -38,6 +39,9 @@ double tsw_beaufort_speed(int b);
 /// NULL on error.
 tsw_sim* tsw_sim_new(const char* scene_path, double dt);
 void tsw_sim_free(tsw_sim* sim);
+/// The kernels this sim steps with (the scene's [sim] kernels, natively lowered by the
+/// environment variable TREESWAY_SIMD as in the command-line tool). All give the same bits.
+const char* tsw_sim_kernels(const tsw_sim* sim);
 /// Advances `steps` steps of dt and records the top series (the tree top, as treesway simulate) after each. 0, or -1 on error.
 int tsw_sim_step(tsw_sim* sim, int steps);
 double tsw_sim_time(const tsw_sim* sim);

@@ -52,6 +52,10 @@ endif()
 # ---- the library: generation, wind, simulation, file formats. No window or GL code. ----
 file(GLOB TREESWAY_LIB_SOURCES CONFIGURE_DEPENDS
      src/core/*.cpp src/ifs/*.cpp src/tree/*.cpp src/wind/*.cpp src/sim/*.cpp src/io/*.cpp)
+if(EMSCRIPTEN)
+  # Built into each browser module instead, with and without -msimd128 (cmake/web.cmake).
+  list(REMOVE_ITEM TREESWAY_LIB_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/src/sim/kernels_wasm128.cpp)
+endif()
 add_library(treesway ${TREESWAY_LIB_SOURCES})
 add_library(treesway::treesway ALIAS treesway)
 target_include_directories(treesway PUBLIC
@@ -70,7 +74,7 @@ set_target_properties(treesway PROPERTIES POSITION_INDEPENDENT_CODE ON)
 # contraction elsewhere, so the SIMD and portable builds agree bit for bit (and a user's
 # -march=native cannot make them differ).
 set_source_files_properties(src/sim/kernels_scalar.cpp src/sim/kernels_avx2.cpp src/sim/kernels_avx512.cpp
-                            PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
+                            src/sim/kernels_wasm128.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
 if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64|amd64")
   set_property(SOURCE src/sim/kernels_avx2.cpp APPEND PROPERTY COMPILE_OPTIONS -mavx2 -mfma)
   set_property(SOURCE src/sim/kernels_avx512.cpp APPEND PROPERTY COMPILE_OPTIONS -mavx512f)

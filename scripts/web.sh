@@ -31,7 +31,7 @@ if [ -z "${EM_CACHE:-}" ] && [ ! -w /usr/share/emscripten/cache ]; then
 fi
 
 emcmake cmake -S . -B build-wasm -DCMAKE_BUILD_TYPE=Release >/dev/null
-cmake --build build-wasm -j"$(nproc)" --target treesway_web
+cmake --build build-wasm -j"$(nproc)" --target treesway_web treesway_web_simd
 if [ ! -f web/node_modules/three/package.json ] || [ web/package.json -nt web/node_modules/.package-lock.json ]; then
   (cd web && PUPPETEER_SKIP_DOWNLOAD=1 npm install --no-audit --no-fund --silent)
 fi
@@ -39,20 +39,25 @@ fi
 site=build-wasm/site
 rm -rf "$site"
 mkdir -p "$site/vendor/addons/controls"
-cp web/index.html web/app.js web/style.css "$site/"
-cp build-wasm/treesway_web.js build-wasm/treesway_web.wasm "$site/"
+cp web/index.html web/app.js web/sim_worker.js web/style.css "$site/"
+cp build-wasm/treesway_web.js build-wasm/treesway_web.wasm build-wasm/treesway_web_simd.js build-wasm/treesway_web_simd.wasm "$site/"
 cp web/node_modules/three/build/three.module.min.js web/node_modules/three/LICENSE "$site/vendor/"
 cp web/node_modules/three/examples/jsm/controls/OrbitControls.js "$site/vendor/addons/controls/"
 
-# Payload: what the browser downloads, raw and gzip -9 (as a server would send it).
-total_raw=0; total_gz=0; lib_gz=0
+# Payload: what the browser downloads, raw and gzip -9 (as a server would send it). The page
+# loads one of the two modules (web/sim_worker.js: the SIMD one where the browser has SIMD).
+total_gz=0; simd_gz=0; portable_gz=0
 while IFS= read -r f; do
   raw=$(stat -c %s "$f"); gz=$(gzip -9 -c "$f" | wc -c)
-  total_raw=$((total_raw + raw)); total_gz=$((total_gz + gz))
-  case "$f" in *treesway_web.*) lib_gz=$((lib_gz + gz)) ;; esac
+  case "$f" in
+    *treesway_web_simd.*) simd_gz=$((simd_gz + gz)) ;;
+    *treesway_web.*) portable_gz=$((portable_gz + gz)) ;;
+    *) total_gz=$((total_gz + gz)) ;;
+  esac
   printf '  %-48s %9d bytes, %8d gzip\n' "${f#"$site"/}" "$raw" "$gz"
 done < <(find "$site" -type f ! -name LICENSE | sort)
-printf 'payload: %d bytes, %d gzip (%d gzip the treesway module: .wasm + .js)\n' "$total_raw" "$total_gz" "$lib_gz"
+printf 'payload: the treesway module %d gzip (SIMD build; portable build %d gzip); the page and three.js %d gzip; loaded in all: %d gzip\n' \
+  "$simd_gz" "$portable_gz" "$total_gz" "$((total_gz + simd_gz))"
 
 if [ "$serve" = 1 ]; then
   echo "open http://localhost:$port/"

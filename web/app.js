@@ -1,62 +1,74 @@
-// treesway in the browser (docs/web.md): the page composes a scene file from its controls, the
-// WebAssembly module (web/api/treesway_c.h) grows the tree and steps the sway solver at 60 Hz,
-// and three.js draws it, skinned on the GPU from a pose texture the module fills in place.
-import * as THREE from 'three';
-import { OrbitControls } from 'three/addons/controls/OrbitControls.js';
-import createTreeswayModule from './treesway_web.js';
-
-const DT = 1 / 60;            // s per solver step: the page steps in real time at 60 Hz
-const MAX_STEPS_PER_FRAME = 15; // a slow frame catches up at most 0.25 s; beyond that the sim slows
-const TEX_W = 2048;            // TSW_TEXTURE_WIDTH: 2 texels per segment, 1024 segments a row
-const PLOT_SECONDS = 20;
-const SERIES_MAX = 216000;     // TSW_SERIES_MAX: samples the module keeps from t = 0
+// treesway in the browser (docs/web.md): the page composes a scene file from its controls; a
+// module worker (web/sim_worker.js) owns the WebAssembly module (web/api/treesway_c.h), grows
+// the tree and steps the sway solver at 60 Hz in real time, and posts its poses; three.js
+// draws them here, skinned on the GPU from a pose texture. The solver's rate does not depend
+// on the frame rate (a software-rendered frame may take seconds).
+const pageStart = performance.now();
 const $ = (id) => document.getElementById(id);
 
-const moduleStart = performance.now();
-const M = await createTreeswayModule();
-const moduleReady = performance.now();  // the .wasm fetched, compiled, instantiated
+// The worker first, so that the .wasm downloads, compiles and grows the first tree while this
+// thread loads three.js and sets up WebGL.
+const worker = new Worker(new URL('./sim_worker.js' + location.search, import.meta.url), { type: 'module' });
+let nextReq = 1;
+const pending = new Map();
+function call(type, payload = {}, transfer = []) {
+  const req = nextReq++;
+  worker.postMessage({ type, req, ...payload }, transfer);
+  return new Promise((resolve, reject) => pending.set(req, { resolve, reject }));
+}
+const hello = new Promise((resolve, reject) => { worker.helloHandlers = { resolve, reject }; });
+const timing = { pageStart };
+worker.onerror = (e) => { $('message').textContent = `the solver's worker failed: ${e.message}`; };
+worker.onmessage = (e) => {
+  const m = e.data;
+  if (m.type === 'reply') {
+    const p = pending.get(m.req);
+    pending.delete(m.req);
+    if (m.ok) p.resolve(m.value); else p.reject(new Error(m.error));
+  } else if (m.type === 'pose') {
+    onPose?.(m);
+  } else if (m.type === 'hello') {
+    timing.moduleReady = performance.now();
+    worker.helloHandlers.resolve(m);
+  } else if (m.type === 'fatal') {
+    $('message').textContent = m.message;
+    worker.helloHandlers.reject(new Error(m.message));
+  } else if (m.type === 'error') {
+    $('message').textContent = m.message;
+    api.error = m.message;
+  }
+};
+let onPose = null;
 
-// ---- the C API, with strings through the module's heap ----
-function withString(s, fn) {
-  const n = M.lengthBytesUTF8(s) + 1;
-  const p = M._malloc(n);
-  M.stringToUTF8(s, p, n);
-  try { return fn(p); } finally { M._free(p); }
-}
-const lastError = () => M.UTF8ToString(M._tsw_error());
-const f32 = (ptr, n) => new Float32Array(M.HEAPF32.buffer, ptr, n);
-const f64 = (ptr, n) => new Float64Array(M.HEAPF64.buffer, ptr, n);
-
-M.FS.mkdir('/scene');
-function newSim(sceneText, treeText) {
-  M.FS.writeFile('/scene/scene.toml', sceneText);
-  if (treeText != null) M.FS.writeFile('/scene/tree.toml', treeText);
-  const sim = withString('/scene/scene.toml', (p) => M._tsw_sim_new(p, DT));
-  if (!sim) throw new Error(lastError());
-  return sim;
-}
-function stepSim(sim, n) {
-  if (M._tsw_sim_step(sim, n) !== 0) throw new Error(lastError());
-}
-const poseHash = (sim) => M.UTF8ToString(M._tsw_pose_hash(sim));
+const DT = 1 / 60;             // s per solver step (the worker steps in real time)
+const TEX_W = 2048;            // TSW_TEXTURE_WIDTH: 2 texels per segment, 1024 segments a row
+const PLOT_SECONDS = 20;
 
 // ---- controls ----
-const presets = M.UTF8ToString(M._tsw_presets()).trim().split('\n').map((l) => l.split('\t'));
-for (const [name, description] of presets) {
-  const o = new Option(name, name);
-  o.title = description;
-  $('species').add(o);
-}
-$('species').add(new Option('pasted tree file', '(pasted)'));
-$('species').value = presets.some(([n]) => n === 'spruce') ? 'spruce' : presets[0][0];
+// index.html holds the default species and Beaufort force, so the first scene file can be
+// written (and the first tree grown) before the module has listed its presets.
 const beaufortSpeed = [];
-for (let b = 0; b <= 12; ++b) {
-  beaufortSpeed.push(M._tsw_beaufort_speed(b));
-  $('beaufort').add(new Option(`${b} (${beaufortSpeed[b].toFixed(1)} m/s)`, String(b)));
+function fillControls(h) {
+  const keep = $('species').value;
+  $('species').length = 0;
+  for (const [name, description] of h.presets) {
+    const o = new Option(name, name);
+    o.title = description;
+    $('species').add(o);
+  }
+  $('species').add(new Option('pasted tree file', '(pasted)'));
+  $('species').value = h.presets.some(([n]) => n === keep) ? keep : h.presets[0][0];
+  const keepB = $('beaufort').value;
+  $('beaufort').length = 0;
+  for (let b = 0; b <= 12; ++b) {
+    beaufortSpeed.push(h.beaufort[b]);
+    $('beaufort').add(new Option(`${b} (${beaufortSpeed[b].toFixed(1)} m/s)`, String(b)));
+  }
+  $('beaufort').add(new Option('custom speed', 'custom'));
+  $('beaufort').value = keepB;
+  if (keepB !== 'custom') $('speed').value = beaufortSpeed[+keepB];
+  showOutputs();
 }
-$('beaufort').add(new Option('custom speed', 'custom'));
-$('beaufort').value = '5';
-$('speed').value = beaufortSpeed[5];
 $('treeText').value = '';
 
 const outputs = { speed: ' m/s', direction: '°', turbulence: '', gusts: '', gustStrength: '', flutterAmount: '' };
@@ -94,8 +106,17 @@ function sceneText() {
   return lines.join('\n');
 }
 
+// The first scene goes to the worker now; three.js loads meanwhile.
+let sceneId = 0;
+let treePromise = requestTree();
+showOutputs();
+
 // ---- three.js scene ----
-const renderer = new THREE.WebGLRenderer({ antialias: true, preserveDrawingBuffer: true });
+const THREE = await import('three');
+const { OrbitControls } = await import('three/addons/controls/OrbitControls.js');
+timing.threeLoaded = performance.now();
+const pageParams = new URLSearchParams(location.search);
+const renderer = new THREE.WebGLRenderer({ antialias: pageParams.get('aa') !== '0', preserveDrawingBuffer: true });
 renderer.setPixelRatio(Math.min(window.devicePixelRatio, 2));
 renderer.setSize(window.innerWidth, window.innerHeight);
 $('view').appendChild(renderer.domElement);
@@ -114,6 +135,7 @@ scene.add(sunLight);
 const ground = new THREE.Mesh(new THREE.CircleGeometry(200, 64), new THREE.MeshLambertMaterial({ color: 0x8a9a62 }));
 ground.position.z = -0.01;
 scene.add(ground);
+timing.rendererReady = performance.now();
 
 const COMMON = /* glsl */ `
 uniform highp sampler2D uPose;
@@ -199,7 +221,8 @@ void main() {
 }
 `;
 
-let live = null;  // { sim, bark, leaves, poseTex, flutterAttr, info, ... }
+let live = null;  // { id, bark, leaves, pose, rest, flutter, info, ... }
+let pendingPose = null;  // the newest pose from the worker not drawn yet
 const plots = { wind: [], tip: [] };
 
 function floatTexture(data, texels) {
@@ -210,58 +233,56 @@ function floatTexture(data, texels) {
   return t;
 }
 
-function buildTree(sim) {
-  const texels = M._tsw_pose_texels(sim);
-  const rest = floatTexture(f32(M._tsw_rest_texels(sim), texels * 4).slice(), texels);
-  const pose = floatTexture(f32(M._tsw_pose_pack(sim), texels * 4).slice(), texels);
-  const info = Array.from(f64(M._tsw_tree_info(sim), 13));
+// The meshes of a tree from the worker's geometry (web/sim_worker.js geometry(): the arrays of
+// web/api/treesway_c.h, transferred, uploaded once).
+function buildTree(g) {
+  const rest = floatTexture(g.rest, g.texels);
+  const pose = floatTexture(g.pose, g.texels);
+  const info = Array.from(g.info);
   const uniforms = (color) => ({
     uPose: { value: pose }, uRest: { value: rest }, uSun: { value: SUN }, uColor: { value: new THREE.Vector3(...color) },
   });
-
-  const nv = M._tsw_bark_vertex_count(sim);
-  const v = f32(M._tsw_bark_vertices(sim), nv * 8).slice();  // uploaded once
-  const inter = new THREE.InterleavedBuffer(v, 8);
+  const inter = new THREE.InterleavedBuffer(g.bark, 8);
   const barkGeo = new THREE.BufferGeometry();
   barkGeo.setAttribute('position', new THREE.InterleavedBufferAttribute(inter, 3, 0));
   barkGeo.setAttribute('normal', new THREE.InterleavedBufferAttribute(inter, 3, 3));
   barkGeo.setAttribute('aSeg', new THREE.InterleavedBufferAttribute(inter, 1, 6));
   barkGeo.setAttribute('aWeight', new THREE.InterleavedBufferAttribute(inter, 1, 7));
-  const ni = M._tsw_bark_index_count(sim);
-  barkGeo.setIndex(new THREE.BufferAttribute(new Uint32Array(M.HEAPU32.buffer, M._tsw_bark_indices(sim), ni).slice(), 1));
+  barkGeo.setIndex(new THREE.BufferAttribute(g.barkIndex, 1));
   const bark = new THREE.Mesh(barkGeo, new THREE.ShaderMaterial({
     vertexShader: barkVertex, fragmentShader: barkFragment, uniforms: uniforms(info.slice(3, 6)),
   }));
   bark.frustumCulled = false;  // positions come from the pose texture
 
-  const nl = M._tsw_leaf_count(sim);
   let leaves = null, flutter = null;
-  if (nl > 0) {
-    const nm = M._tsw_leaf_model_count(sim);
-    const model = new THREE.InterleavedBuffer(f32(M._tsw_leaf_model(sim), nm * 8).slice(), 8);
+  if (g.nl > 0) {
+    const model = new THREE.InterleavedBuffer(g.leafModel, 8);
     const geo = new THREE.InstancedBufferGeometry();
     geo.setAttribute('position', new THREE.InterleavedBufferAttribute(model, 3, 0));
     geo.setAttribute('normal', new THREE.InterleavedBufferAttribute(model, 3, 3));
     geo.setAttribute('uv', new THREE.InterleavedBufferAttribute(model, 2, 6));
-    const inst = new THREE.InstancedInterleavedBuffer(f32(M._tsw_leaf_instances(sim), nl * 12).slice(), 12);
+    const inst = new THREE.InstancedInterleavedBuffer(g.leaves, 12);
     geo.setAttribute('iA', new THREE.InterleavedBufferAttribute(inst, 4, 0));
     geo.setAttribute('iRot', new THREE.InterleavedBufferAttribute(inst, 4, 4));
     geo.setAttribute('iB', new THREE.InterleavedBufferAttribute(inst, 4, 8));
-    const fp = M._tsw_leaf_flutter(sim);
-    const identity = new Float32Array(nl * 4);
-    for (let i = 0; i < nl; ++i) identity[4 * i + 3] = 1;
-    flutter = new THREE.InstancedBufferAttribute(fp ? f32(fp, nl * 4) : identity, 4);
+    let fl = g.flutter;
+    if (!fl) {
+      fl = new Float32Array(g.nl * 4);
+      for (let i = 0; i < g.nl; ++i) fl[4 * i + 3] = 1;
+    }
+    flutter = new THREE.InstancedBufferAttribute(fl, 4);
     flutter.setUsage(THREE.DynamicDrawUsage);
-    flutter.dynamic = fp !== 0;
+    flutter.dynamic = g.flutter != null;
     geo.setAttribute('iFlutter', flutter);
-    geo.instanceCount = nl;
+    geo.instanceCount = g.nl;
     leaves = new THREE.Mesh(geo, new THREE.ShaderMaterial({
       vertexShader: leafVertex, fragmentShader: leafFragment,
       uniforms: uniforms(info.slice(6, 9)), side: THREE.DoubleSide,
     }));
     leaves.frustumCulled = false;
   }
-  return { sim, bark, leaves, pose, rest, texels, flutter, info, nl, ns: M._tsw_segment_count(sim) };
+  return { bark, leaves, pose, rest, texels: g.texels, flutter, info, nl: g.nl, ns: g.ns, kernels: g.kernels,
+           buildMs: g.buildMs, time: 0, steps: 0, framesDrawn: 0 };
 }
 
 function disposeTree(t) {
@@ -273,7 +294,6 @@ function disposeTree(t) {
   }
   t.pose.dispose();
   t.rest.dispose();
-  M._tsw_sim_free(t.sim);
 }
 
 function frameCamera(info) {
@@ -284,31 +304,49 @@ function frameCamera(info) {
   controls.update();
 }
 
-let lastSpecies = null;
-function rebuild() {
-  const t0 = performance.now();
+// Sends the scene of the controls to the worker; resolves to its geometry (or rejects with
+// the library's message). The tree shown keeps swaying until the new one arrives.
+function requestTree() {
   const pasted = $('species').value === '(pasted)';
-  let sim;
-  try {
-    if (pasted && !$('treeText').value.trim()) throw new Error('paste a tree file (docs/tree-format.md) first');
-    sim = newSim(sceneText(), pasted ? $('treeText').value : null);
-  } catch (e) {
-    $('message').textContent = e.message;
-    return false;
-  }
+  if (pasted && !$('treeText').value.trim()) return Promise.reject(new Error('paste a tree file (docs/tree-format.md) first'));
+  const id = ++sceneId;
+  const key = `${$('species').value}/${$('seed').value}`;
+  return call('scene', { id, text: sceneText(), treeText: pasted ? $('treeText').value : null })
+    .then((g) => ({ ...g, id, key }));
+}
+let lastSpecies = null;
+function showTree(g) {
+  if (g.id !== sceneId) return;  // a newer scene is on its way
   $('message').textContent = '';
   if (live) disposeTree(live);
-  live = buildTree(sim);
+  pendingPose = null;
+  live = buildTree(g);
+  live.id = g.id;
   scene.add(live.bark);
   if (live.leaves) scene.add(live.leaves);
-  const speciesKey = `${$('species').value}/${$('seed').value}`;
-  if (speciesKey !== lastSpecies) frameCamera(live.info);
-  lastSpecies = speciesKey;
+  if (g.key !== lastSpecies) frameCamera(live.info);
+  lastSpecies = g.key;
   plots.wind.length = plots.tip.length = 0;
-  live.buildMs = performance.now() - t0;
-  clock.acc = 0;
-  return true;
+  api.trees++;
 }
+function rebuild() {
+  treePromise = requestTree();
+  treePromise.then(showTree, (e) => { $('message').textContent = e.message; });
+}
+
+// The worker's poses: keep the newest; the frame loop draws it.
+onPose = (m) => {
+  if (!live || m.id !== live.id) {
+    worker.postMessage({ type: 'want', id: -1, pose: m.pose, flutter: m.flutter }, [m.pose.buffer, ...(m.flutter ? [m.flutter.buffer] : [])]);
+    return;
+  }
+  if (pendingPose) {  // never drawn: its buffers go back
+    const o = pendingPose;
+    worker.postMessage({ type: 'want', id: -1, pose: o.pose, flutter: o.flutter }, [o.pose.buffer, ...(o.flutter ? [o.flutter.buffer] : [])]);
+    m.samples = Float64Array.from([...o.samples, ...m.samples]);
+  }
+  pendingPose = m;
+};
 
 // ---- controls -> scene ----
 for (const id of ['species', 'seed', 'beaufort', 'direction', 'turbulence', 'gusts', 'gustStrength', 'windSeed', 'solver',
@@ -333,28 +371,16 @@ function download(name, bytes, type) {
   a.remove();
   setTimeout(() => URL.revokeObjectURL(a.href), 10000);
 }
-function exportFile(fn, path) {
-  if (!live) return null;
-  const ok = withString(path, (p) => fn(p));
-  if (ok !== 0) {
-    $('message').textContent = lastError();
-    return null;
-  }
-  const bytes = M.FS.readFile(path);
-  M.FS.unlink(path);
-  return bytes;
-}
+const failed = (e) => { $('message').textContent = e.message; };
 $('dlGlb').addEventListener('click', () => {
   const seconds = Math.min(60, Math.max(0.1, parseFloat($('clipSeconds').value) || 4));
-  const b = exportFile((p) => M._tsw_export_glb(live.sim, p, seconds, 30.0, 0), '/scene/tree.glb');
-  if (b) download('treesway.glb', b, 'model/gltf-binary');
+  call('glb', { seconds }).then((b) => download('treesway.glb', b, 'model/gltf-binary'), failed);
 });
 $('dlObj').addEventListener('click', () => {
-  const b = exportFile((p) => M._tsw_export_obj(live.sim, p), '/scene/treesway.obj');
-  if (!b) return;
-  download('treesway.obj', b, 'model/obj');
-  download('treesway.mtl', M.FS.readFile('/scene/treesway.mtl'), 'text/plain');
-  M.FS.unlink('/scene/treesway.mtl');
+  call('obj').then(({ obj, mtl }) => {
+    download('treesway.obj', obj, 'model/obj');
+    download('treesway.mtl', mtl, 'text/plain');
+  }, failed);
 });
 $('dlToml').addEventListener('click', () => {
   download('scene.toml', sceneText(), 'application/toml');
@@ -386,32 +412,20 @@ function plot(canvas, data, label, unit, color) {
 }
 
 // ---- the loop ----
-const clock = { last: performance.now(), acc: 0 };
-const perf = { frames: 0, steps: 0, stepMs: 0, frameMs: 0, workMs: 0, windowStart: performance.now(), stepsPerSec: 0,
-               fps: 0, stepMsAvg: 0, frameMsAvg: 0, workMsAvg: 0, lastPlot: 0 };
+const perf = { frames: 0, frameMs: 0, workMs: 0, windowStart: performance.now(), fps: 0, frameMsAvg: 0, workMsAvg: 0,
+               lastPlot: 0, last: performance.now(), physics: { stepsPerSec: 0, stepMs: 0 } };
+let kernels = '';
 const api = {
-  ready: false, readyMs: null, timing: { moduleStart, moduleReady }, frames: 0, steps: 0, error: null, sky: SKY.toArray(),
-  stats: () => ({ stepsPerSec: perf.stepsPerSec, fps: perf.fps, stepMs: perf.stepMsAvg, frameMs: perf.frameMsAvg,
-                  workMs: perf.workMsAvg, segments: live?.ns, leaves: live?.nl, buildMs: live?.buildMs,
-                  kernels: M.UTF8ToString(M._tsw_kernel_isa()), statsLine: $('stats').textContent }),
+  ready: false, readyMs: null, timing, frames: 0, steps: 0, trees: 0, error: null, sky: SKY.toArray(),
+  stats: () => ({ stepsPerSec: perf.physics.stepsPerSec, stepMs: perf.physics.stepMs, fps: perf.fps,
+                  frameMs: perf.frameMsAvg, workMs: perf.workMsAvg, segments: live?.ns, leaves: live?.nl,
+                  buildMs: live?.buildMs, kernels: live?.kernels ?? kernels, statsLine: $('stats').textContent }),
   sceneText,
-  series: () => Array.from(f64(M._tsw_series(live.sim), M._tsw_series_length(live.sim) * 5)),
-  time: () => M._tsw_sim_time(live.sim),
-  liveHash: () => poseHash(live.sim),
-  // Runs a scene apart from the live one: the hash after each step count (the native test
-  // program, treesway_web_hash, prints the same).
-  hashScene(text, dt, counts) {
-    M.FS.writeFile('/scene/hash.toml', text);
-    const sim = withString('/scene/hash.toml', (p) => M._tsw_sim_new(p, dt));
-    if (!sim) throw new Error(lastError());
-    const out = [];
-    let done = 0;
-    const t0 = performance.now();
-    for (const c of counts) { stepSim(sim, c - done); done = c; out.push(poseHash(sim)); }
-    const ms = performance.now() - t0;
-    M._tsw_sim_free(sim);
-    return { hashes: out, ms };
-  },
+  series: () => call('series').then((a) => Array.from(a)),
+  time: () => live?.time,
+  // Runs a scene apart from the live one in the worker: the hash after each step count (the
+  // native test program, treesway_web_hash, prints the same).
+  hashScene: (text, dt, counts) => call('hash', { text, dt, counts }),
   // The tree's upper part (above the camera's eye height) on screen, CSS pixels.
   upperBox() {
     const h = live.info[0], w = live.info[1] / 2;
@@ -426,55 +440,62 @@ window.treesway = api;
 
 function frame(now) {
   requestAnimationFrame(frame);
-  const interval = now - clock.last;
-  clock.last = now;
+  const interval = now - perf.last;
+  perf.last = now;
   const w0 = performance.now();
+  let drawn = null;
+  if (live && pendingPose) {
+    // The newest pose: the pose texture and the flutter attribute take its arrays.
+    drawn = pendingPose;
+    pendingPose = null;
+    live.pose.image.data = drawn.pose;
+    live.pose.needsUpdate = true;
+    if (live.flutter && live.flutter.dynamic && drawn.flutter) {
+      live.flutter.array = drawn.flutter;
+      live.flutter.needsUpdate = true;
+    }
+    live.time = drawn.time;
+    api.steps = live.steps = drawn.steps;
+    perf.physics = drawn.stats;
+    const rows = drawn.samples;
+    for (let k = 0; k < rows.length; k += 5) {
+      plots.wind.push([rows[k], rows[k + 1]]);
+      plots.tip.push([rows[k], rows[k + 2]]);
+    }
+    const tEnd = rows.length ? rows[rows.length - 5] : 0;
+    while (plots.wind.length && plots.wind[0][0] < tEnd - PLOT_SECONDS) { plots.wind.shift(); plots.tip.shift(); }
+  }
+  // A new tree is drawn from its first stepped pose on (it moves from its first frame), and
+  // that first frame draws the bark alone: the leaves (the heavy part of a software-rendered
+  // frame) join in the next one.
+  const waiting = live && live.steps === 0;
+  if (live?.leaves) live.leaves.visible = live.framesDrawn > 0;
+  controls.update();
+  if (!waiting) {
+    renderer.render(scene, camera);
+    if (live) live.framesDrawn++;
+  }
   if (live) {
-    clock.acc = Math.min(clock.acc + interval / 1000, MAX_STEPS_PER_FRAME * DT);
-    let n = Math.floor(clock.acc / DT + 1e-9);
-    if (!api.ready) n = Math.max(n, 1);  // the first frame already shows the tree moving
-    clock.acc = Math.max(0, clock.acc - n * DT);
-    if (n > 0) {
-      const s0 = performance.now();
-      try {
-        stepSim(live.sim, n);
-      } catch (e) {
-        $('message').textContent = e.message;
-        api.error = e.message;
-        n = 0;
-      }
-      perf.stepMs += performance.now() - s0;
-      perf.steps += n;
-      api.steps += n;
-      // Every step's sample (the series the module keeps), or the latest once it is full.
-      const len = M._tsw_series_length(live.sim);
-      const rows = len < SERIES_MAX ? f64(M._tsw_series(live.sim) + 40 * (len - Math.min(n, len)), 5 * Math.min(n, len))
-                                : f64(M._tsw_trunk_tip(live.sim), 5);
-      for (let k = 0; k < rows.length; k += 5) {
-        plots.wind.push([rows[k], rows[k + 1]]);
-        plots.tip.push([rows[k], rows[k + 2]]);
-      }
-      const tEnd = rows[rows.length - 5];
-      while (plots.wind.length && plots.wind[0][0] < tEnd - PLOT_SECONDS) { plots.wind.shift(); plots.tip.shift(); }
-      // The pose texture and the flutter attribute read the module's memory in place.
-      live.pose.image.data = f32(M._tsw_pose_pack(live.sim), live.texels * 4);
-      live.pose.needsUpdate = true;
-      if (live.flutter && live.flutter.dynamic) {
-        live.flutter.array = f32(M._tsw_leaf_flutter(live.sim), live.nl * 4);
-        live.flutter.needsUpdate = true;
-      }
+    // Drawn (uploaded): hand the previous arrays back and ask for the next pose.
+    const back = live.given;
+    live.given = drawn ?? live.given;
+    if (drawn || !live.asked) {
+      const give = drawn && back ? back : null;
+      worker.postMessage({ type: 'want', id: live.id, pose: give?.pose, flutter: give?.flutter },
+                         give ? [give.pose.buffer, ...(give.flutter ? [give.flutter.buffer] : [])] : []);
+      live.asked = true;
     }
   }
-  controls.update();
-  renderer.render(scene, camera);
   perf.workMs += performance.now() - w0;
   perf.frameMs += interval;
   perf.frames++;
   api.frames++;
-  if (live && !api.ready && api.steps > 0) {
+  if (live && !api.ready && live.framesDrawn > 0) {
     api.ready = true;
     api.readyMs = performance.now();
-    api.timing.firstFrameMs = performance.now() - w0;  // step + upload + shader compile + draw
+    timing.firstMovingFrame = api.readyMs;  // the bark
+  } else if (live && api.ready && timing.firstLeafFrame == null && live.framesDrawn > 1) {
+    timing.firstLeafFrame = performance.now();
   }
   if (live && now - perf.lastPlot > 100) {  // plots at most 10 times a second
     perf.lastPlot = now;
@@ -483,21 +504,19 @@ function frame(now) {
   }
   const span = now - perf.windowStart;
   if (span >= 1000) {
-    perf.stepsPerSec = perf.steps / (span / 1000);
     perf.fps = perf.frames / (span / 1000);
-    perf.stepMsAvg = perf.steps ? perf.stepMs / perf.steps : 0;
     perf.frameMsAvg = perf.frames ? perf.frameMs / perf.frames : 0;
     perf.workMsAvg = perf.frames ? perf.workMs / perf.frames : 0;
-    perf.frames = perf.steps = 0;
-    perf.stepMs = perf.frameMs = perf.workMs = 0;
+    perf.frames = 0;
+    perf.frameMs = perf.workMs = 0;
     perf.windowStart = now;
     if (live) {
+      const p = perf.physics;
       $('stats').textContent =
-        `${perf.stepsPerSec.toFixed(1)} steps/s (dt 1/60 s; one step ${perf.stepMsAvg.toFixed(2)} ms, ` +
-        `${perf.stepMsAvg > 0 ? Math.round(1000 / perf.stepMsAvg) : '-'} steps/s possible) | ` +
-        `frame ${perf.frameMsAvg.toFixed(1)} ms (${perf.fps.toFixed(1)} fps, JS ${perf.workMsAvg.toFixed(2)} ms) | ` +
-        `${live.ns} segments, ${live.nl} leaves | t = ${M._tsw_sim_time(live.sim).toFixed(1)} s | ` +
-        `${M.UTF8ToString(M._tsw_kernel_isa())} kernels`;
+        `physics ${p.stepsPerSec.toFixed(1)} steps/s (dt 1/60 s; one step ${p.stepMs.toFixed(2)} ms, ` +
+        `${p.stepMs > 0 ? Math.round(1000 / p.stepMs) : '-'} steps/s possible; worker) | ` +
+        `render ${perf.fps.toFixed(1)} frames/s (frame ${perf.frameMsAvg.toFixed(1)} ms, JS ${perf.workMsAvg.toFixed(2)} ms) | ` +
+        `${live.ns} segments, ${live.nl} leaves | t = ${live.time.toFixed(1)} s | ${live.kernels} kernels`;
     }
   }
 }
@@ -508,6 +527,7 @@ window.addEventListener('resize', () => {
   renderer.setSize(window.innerWidth, window.innerHeight);
 });
 
-rebuild();
-api.timing.treeBuilt = performance.now();
+hello.then((h) => { fillControls(h); kernels = h.kernels; timing.moduleMs = h.moduleMs; }, () => {});
+treePromise.then((g) => { timing.treeArrived = performance.now(); timing.treeBuildMs = g.buildMs; showTree(g); },
+                 (e) => { $('message').textContent = e.message; });
 requestAnimationFrame(frame);

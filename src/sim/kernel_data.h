@@ -150,20 +150,25 @@ struct LeafKernelArgs {
 void beam_pose_groups_scalar(const BeamKernelArgs& a, int32_t g0, int32_t g1);
 void beam_pose_groups_avx2(const BeamKernelArgs& a, int32_t g0, int32_t g1);
 void beam_pose_groups_avx512(const BeamKernelArgs& a, int32_t g0, int32_t g1);
+void beam_pose_groups_wasm128(const BeamKernelArgs& a, int32_t g0, int32_t g1);
 
 /// Adds the loads of lane groups [g0, g1) (one level) to their parents' lanes, in lane order.
 void beam_gather_groups_scalar(const BeamGatherArgs& a, int32_t g0, int32_t g1);
 void beam_gather_groups_avx2(const BeamGatherArgs& a, int32_t g0, int32_t g1);
 void beam_gather_groups_avx512(const BeamGatherArgs& a, int32_t g0, int32_t g1);
+void beam_gather_groups_wasm128(const BeamGatherArgs& a, int32_t g0, int32_t g1);
 
 /// Advances the leaves of blocks [k0, k1), all lanes; the portable one does lanes
 /// [lane0, lane1) of one block (for ranges that do not start or end on a block).
 void leaf_step_blocks_avx2(const LeafKernelArgs& a, int64_t k0, int64_t k1);
 void leaf_step_blocks_avx512(const LeafKernelArgs& a, int64_t k0, int64_t k1);
+void leaf_step_blocks_wasm128(const LeafKernelArgs& a, int64_t k0, int64_t k1);
 void leaf_step_lanes_scalar(const LeafKernelArgs& a, int64_t block, int lane0, int lane1);
 
-/// Which kernels run. All give bit-identical results; they differ only in speed.
-enum class SimdLevel { Portable = 0, Avx2 = 1, Avx512 = 2 };
+/// Which kernels run. All give bit-identical results; they differ only in speed. Ordered by
+/// width: a request is lowered to the widest level supported (Wasm128, 4 lanes, exists only in
+/// the browser module's SIMD build; Avx2 and Avx512 only on x86-64).
+enum class SimdLevel { Portable = 0, Wasm128 = 1, Avx2 = 2, Avx512 = 3 };
 
 /// The kernels of one level, chosen once (per scene) and handed to the solvers, which call
 /// through it: the one place that maps a level to its functions.

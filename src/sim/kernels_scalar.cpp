@@ -1,5 +1,6 @@
 // The portable instantiations of the sway kernels (one lane at a time) and the table of
-// each level (SwayKernels) with the AVX2 / AVX-512 ones (sim/kernels_avx2.cpp, sim/kernels_avx512.cpp).
+// each level (SwayKernels) with the AVX2 / AVX-512 ones (sim/kernels_avx2.cpp, sim/kernels_avx512.cpp)
+// and, in the browser module's SIMD build, the wasm simd128 ones (sim/kernels_wasm128.cpp).
 // All give bit-identical results; the SIMD ones are 5-8x faster (bench/results/sim.md).
 #include <algorithm>
 
@@ -13,6 +14,7 @@ namespace treesway::sim {
 
 extern const bool kAvx2KernelsBuilt;
 extern const bool kAvx512KernelsBuilt;
+extern const bool kWasm128KernelsBuilt;
 
 void beam_pose_groups_scalar(const BeamKernelArgs& a, int32_t g0, int32_t g1) {
   lanes::beam_pose_groups<lanes::F1>(a, g0, g1);
@@ -32,12 +34,16 @@ SimdLevel detect() {
   if (kAvx512KernelsBuilt && __builtin_cpu_supports("avx512f")) return SimdLevel::Avx512;
   if (kAvx2KernelsBuilt && __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma")) return SimdLevel::Avx2;
 #endif
+  // A module with simd128 instructions validates only where the browser has them.
+  if (kWasm128KernelsBuilt) return SimdLevel::Wasm128;
   return SimdLevel::Portable;
 }
 
 // The one mapping from a level to its functions.
-const SwayKernels kTables[3] = {
+const SwayKernels kTables[4] = {
     {SimdLevel::Portable, beam_pose_groups_scalar, beam_gather_groups_scalar, nullptr, leaf_step_lanes_scalar},
+    {SimdLevel::Wasm128, beam_pose_groups_wasm128, beam_gather_groups_wasm128, leaf_step_blocks_wasm128,
+     leaf_step_lanes_scalar},
     {SimdLevel::Avx2, beam_pose_groups_avx2, beam_gather_groups_avx2, leaf_step_blocks_avx2, leaf_step_lanes_scalar},
     {SimdLevel::Avx512, beam_pose_groups_avx512, beam_gather_groups_avx512, leaf_step_blocks_avx512,
      leaf_step_lanes_scalar},
@@ -51,7 +57,10 @@ SimdLevel simd_level_supported() {
 }
 
 const SwayKernels& sway_kernels(SimdLevel level) {
-  return kTables[static_cast<int>(std::min(level, simd_level_supported()))];
+  const SimdLevel best = simd_level_supported();
+  // Wasm128 sits below Avx2 in width but exists only in the browser's SIMD build.
+  if (best != SimdLevel::Wasm128 && level == SimdLevel::Wasm128) level = SimdLevel::Portable;
+  return kTables[static_cast<int>(std::min(level, best))];
 }
 
 const SwayKernels& sway_kernels(SwayIsa requested) {
@@ -68,6 +77,7 @@ const char* simd_level_name(SimdLevel level) {
   switch (level) {
     case SimdLevel::Avx512: return "avx512";
     case SimdLevel::Avx2: return "avx2";
+    case SimdLevel::Wasm128: return "wasm-simd128";
     case SimdLevel::Portable: break;
   }
   return "portable";

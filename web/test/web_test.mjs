@@ -4,10 +4,13 @@
 // Serves the built site on a free local port, drives Debian's Chromium headless (WebGL on
 // SwiftShader) with puppeteer-core and checks, failing with a message on the first miss:
 //  1. the page draws its first frame; the tree is drawn (non-sky pixels where it stands) and
-//     moves between two screenshots; the stats line reports steps/s (printed, not asserted:
-//     speed is for benchmarks);
+//     moves between two screenshots; the stats line reports the solver's steps/s (its worker)
+//     and the frames/s apart (printed, not asserted: speed is for benchmarks), and the time
+//     from navigation to the first frame of the moving tree;
 //  2. changing the species control changes the picture;
-//  3. the page's pose hash equals the native one (treesway_web_hash) for a fixed scene;
+//  3. the page's pose hash equals the native one (treesway_web_hash) for a fixed scene, with
+//     the module the page chose (SIMD where the browser has it) and with the portable one
+//     (the page at ?wasm=portable);
 //  4. the GLB the page downloads passes the Khronos validator, and the scene TOML it downloads
 //     gives in `treesway simulate` the trunk-top and wind series the page computed, equal at
 //     the CSV's printed precision (9 significant digits);
@@ -88,10 +91,16 @@ try {
   const readyWall = Date.now() - t0;
   const readyMs = await page.evaluate(() => window.treesway.readyMs);
   const tm = await page.evaluate(() => window.treesway.timing);
-  console.log(`  of which: module script starts ${tm.moduleStart.toFixed(0)} ms, wasm ready ${tm.moduleReady.toFixed(0)} ms, ` +
-              `tree grown and uploaded ${tm.treeBuilt.toFixed(0)} ms, first frame took ${tm.firstFrameMs.toFixed(0)} ms`);
-  console.log(`page ready (first frame of the stepping tree): ${readyMs.toFixed(0)} ms after navigation start ` +
+  const f0 = (x) => (x == null ? '-' : x.toFixed(0));
+  console.log(`  of which (ms after navigation start): app.js starts ${f0(tm.pageStart)}, three.js loaded ${f0(tm.threeLoaded)}, ` +
+              `WebGL renderer ${f0(tm.rendererReady)}; in the worker: module ready ${f0(tm.moduleReady)} ` +
+              `(${f0(tm.moduleMs)} ms to fetch + compile), tree grown in ${f0(tm.treeBuildMs)} ms, meshes arrived ${f0(tm.treeArrived)}`);
+  console.log(`page ready (first frame of the moving tree): ${readyMs.toFixed(0)} ms after navigation start ` +
               `(${readyWall} ms wall from goto)`);
+  // The first moving frame draws the bark; the leaves join in the next one.
+  await page.waitForFunction(() => window.treesway.timing.firstLeafFrame != null, { timeout: 60000 });
+  const leafMs = await page.evaluate(() => window.treesway.timing.firstLeafFrame);
+  console.log(`  the first frame with the leaves: ${leafMs.toFixed(0)} ms after navigation start`);
   const box = await page.evaluate(() => window.treesway.upperBox());
   const clip = {
     x0: Math.max(330, Math.floor(box.x0)), x1: Math.min(W - 1, Math.ceil(box.x1)),
@@ -125,11 +134,12 @@ try {
   await sleep(2000);
   const s = await page.evaluate(() => window.treesway.stats());
   console.log(`spruce (${s.segments} segments, ${s.leaves} leaves, leaf flutter on, ${s.kernels} kernels): ` +
-              `${s.stepsPerSec.toFixed(1)} steps/s at dt 1/60 s, one step ${s.stepMs.toFixed(2)} ms ` +
-              `(${(1000 / s.stepMs).toFixed(0)} steps/s possible), frame ${s.frameMs.toFixed(1)} ms ` +
-              `(${s.fps.toFixed(1)} fps; JS per frame ${s.workMs.toFixed(2)} ms), tree grown + built in ${s.buildMs.toFixed(0)} ms`);
+              `physics ${s.stepsPerSec.toFixed(1)} steps/s at dt 1/60 s in its worker (one step ${s.stepMs.toFixed(2)} ms, ` +
+              `${(1000 / s.stepMs).toFixed(0)} steps/s possible); render ${s.fps.toFixed(2)} frames/s (frame ` +
+              `${s.frameMs.toFixed(1)} ms, JS per frame ${s.workMs.toFixed(2)} ms); tree grown in ${s.buildMs.toFixed(0)} ms`);
   console.log(`page stats line: ${s.statsLine}`);
-  check(s.statsLine.includes('steps/s') && s.stepsPerSec > 0, 'the stats line reports steps/s');
+  check(/physics .* steps\/s/.test(s.statsLine) && /frames\/s/.test(s.statsLine) && s.stepsPerSec > 0,
+        'the stats line reports physics steps/s and frames/s');
 
   // ---- 3. pose hash: the same bits as the native build ----
   const fixed = readFileSync(path.join(here, 'hash_scene.toml'), 'utf8');
@@ -137,19 +147,34 @@ try {
   const web = await page.evaluate((text, c) => window.treesway.hashScene(text, 1 / 60, c), fixed, counts);
   const nativeOut = execFileSync(args.hash, [path.join(here, 'hash_scene.toml'), DT, ...counts.map(String)], { encoding: 'utf8' });
   const native = [...nativeOut.matchAll(/hash ([0-9a-f]{16})/g)].map((m) => m[1]);
-  console.log(`pose hash after ${counts.join(', ')} steps: web ${web.hashes.join(' ')} | native ${native.join(' ')} ` +
-              `(${nativeOut.split('\n')[0]}); the page ran 300 steps in ${web.ms.toFixed(0)} ms`);
+  console.log(`pose hash after ${counts.join(', ')} steps: web (${s.kernels}) ${web.hashes.join(' ')} | native ` +
+              `${native.join(' ')} (${nativeOut.split('\n')[0]}); the page's worker ran 300 steps in ${web.ms.toFixed(0)} ms`);
   check(native.length === counts.length && web.hashes.every((h, i) => h === native[i]),
-        'the WebAssembly pose hash equals the native one at every step count');
+        `the WebAssembly pose hash (${s.kernels} kernels) equals the native one at every step count`);
+  // The portable module (the reference) in a page of its own.
+  {
+    const p2 = await browser.newPage();
+    p2.on('pageerror', (e) => consoleErrors.push(`page error (portable): ${e.message}`));
+    await p2.goto(url + '?wasm=portable', { waitUntil: 'load' });
+    await p2.waitForFunction(() => window.treesway?.ready === true, { timeout: 120000 });
+    const k2 = await p2.evaluate(() => window.treesway.stats().kernels);
+    const w2 = await p2.evaluate((text, c) => window.treesway.hashScene(text, 1 / 60, c), fixed, counts);
+    await p2.close();
+    console.log(`pose hash, portable module (${k2} kernels): ${w2.hashes.join(' ')}; 300 steps in ${w2.ms.toFixed(0)} ms`);
+    check(k2 === 'portable' && w2.hashes.every((h, i) => h === native[i]),
+          'the portable WebAssembly module (?wasm=portable) gives the same pose hashes');
+  }
 
   // ---- 2. another species: another picture ----
   const other = await page.evaluate(() => [...document.querySelectorAll('#species option')].map((o) => o.value)
     .find((v) => v !== 'spruce' && v !== '(pasted)' && !v.includes('pine')));
-  const before = await page.evaluate(() => window.treesway.frames);
+  const trees = await page.evaluate(() => window.treesway.trees);
   await page.select('#species', other);
-  // A few frames of the new tree (the full-crown birch has 164k leaves: SwiftShader frames of
-  // 2-5 s on a loaded 2-core host).
-  await page.waitForFunction((f) => window.treesway.frames > f + 3, { timeout: 180000 }, before);
+  // The worker grows the new tree, then a few frames of it (the full-crown birch has 164k
+  // leaves: SwiftShader frames of 2-5 s on a loaded 2-core host).
+  await page.waitForFunction((t) => window.treesway.trees > t, { timeout: 180000 }, trees);
+  const before = await page.evaluate(() => window.treesway.frames);
+  await page.waitForFunction((f) => window.treesway.frames > f + 2, { timeout: 180000 }, before);
   const c = await shot(`web-3-${other}.png`);
   const changed = (() => {
     let n = 0, hit = 0;
@@ -227,6 +252,7 @@ try {
   await page.evaluate(() => { document.getElementById('paste').open = true; });
   await page.type('#treeText', 'name = "bad"\ndepth = "deep"\n');
   await page.click('#growPasted');
+  await page.waitForFunction(() => document.getElementById('message').textContent !== '', { timeout: 60000 });
   const msg = await page.evaluate(() => document.getElementById('message').textContent);
   check(/depth/.test(msg), `a bad pasted tree file shows the library's message: "${msg.split('\n')[0]}"`);
   const f1 = await page.evaluate(() => window.treesway.frames);

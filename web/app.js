@@ -40,6 +40,14 @@ worker.onmessage = (e) => {
 };
 let onPose = null;
 
+// The WebGL context too, before three.js arrives: starting it (SwiftShader's, in headless
+// Chromium) takes a while on a loaded machine, and this overlaps it with three.js's download.
+const pageParams = new URLSearchParams(location.search);
+const canvas = document.createElement('canvas');
+const gl = canvas.getContext('webgl2', { antialias: pageParams.get('aa') !== '0', preserveDrawingBuffer: true,
+                                         alpha: false, depth: true, stencil: false, premultipliedAlpha: true });
+timing.contextReady = performance.now();
+
 const DT = 1 / 60;             // s per solver step (the worker steps in real time)
 const TEX_W = 2048;            // TSW_TEXTURE_WIDTH: 2 texels per segment, 1024 segments a row
 const PLOT_SECONDS = 20;
@@ -115,8 +123,7 @@ showOutputs();
 const THREE = await import('three');
 const { OrbitControls } = await import('three/addons/controls/OrbitControls.js');
 timing.threeLoaded = performance.now();
-const pageParams = new URLSearchParams(location.search);
-const renderer = new THREE.WebGLRenderer({ antialias: pageParams.get('aa') !== '0', preserveDrawingBuffer: true });
+const renderer = new THREE.WebGLRenderer({ canvas, context: gl });
 renderer.setPixelRatio(Math.min(window.devicePixelRatio, 2));
 renderer.setSize(window.innerWidth, window.innerHeight);
 $('view').appendChild(renderer.domElement);

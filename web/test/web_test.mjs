@@ -92,10 +92,11 @@ try {
   const readyMs = await page.evaluate(() => window.treesway.readyMs);
   const tm = await page.evaluate(() => window.treesway.timing);
   const f0 = (x) => (x == null ? '-' : x.toFixed(0));
-  console.log(`  of which (ms after navigation start): app.js starts ${f0(tm.pageStart)}, three.js loaded ${f0(tm.threeLoaded)}, ` +
+  console.log(`  of which (ms after navigation start): app.js starts ${f0(tm.pageStart)}, WebGL context ${f0(tm.contextReady)}, ` +
+              `three.js loaded ${f0(tm.threeLoaded)}, ` +
               `WebGL renderer ${f0(tm.rendererReady)}; in the worker: module ready ${f0(tm.moduleReady)} ` +
               `(${f0(tm.moduleMs)} ms to fetch + compile), tree grown in ${f0(tm.treeBuildMs)} ms, meshes arrived ${f0(tm.treeArrived)}`);
-  console.log(`page ready (first frame of the moving tree): ${readyMs.toFixed(0)} ms after navigation start ` +
+  console.log(`time to the first moving frame (page ready: the tree drawn, stepping): ${readyMs.toFixed(0)} ms after navigation start ` +
               `(${readyWall} ms wall from goto)`);
   // The first moving frame draws the bark; the leaves join in the next one.
   await page.waitForFunction(() => window.treesway.timing.firstLeafFrame != null, { timeout: 60000 });
@@ -158,10 +159,13 @@ try {
     await p2.goto(url + '?wasm=portable', { waitUntil: 'load' });
     await p2.waitForFunction(() => window.treesway?.ready === true, { timeout: 120000 });
     const k2 = await p2.evaluate(() => window.treesway.stats().kernels);
-    const w2 = await p2.evaluate((text, c) => window.treesway.hashScene(text, 1 / 60, c), fixed, counts);
+    // Up to 60 steps: the portable kernels are 3-8x slower in wasm; the SIMD module above ran 300.
+    const c2 = counts.filter((c) => c <= 60);
+    const w2 = await p2.evaluate((text, c) => window.treesway.hashScene(text, 1 / 60, c), fixed, c2);
     await p2.close();
-    console.log(`pose hash, portable module (${k2} kernels): ${w2.hashes.join(' ')}; 300 steps in ${w2.ms.toFixed(0)} ms`);
-    check(k2 === 'portable' && w2.hashes.every((h, i) => h === native[i]),
+    console.log(`pose hash, portable module (${k2} kernels) after ${c2.join(', ')} steps: ${w2.hashes.join(' ')}; ` +
+                `${c2[c2.length - 1]} steps in ${w2.ms.toFixed(0)} ms`);
+    check(k2 === 'portable' && w2.hashes.length === c2.length && w2.hashes.every((h, i) => h === native[i]),
           'the portable WebAssembly module (?wasm=portable) gives the same pose hashes');
   }
 

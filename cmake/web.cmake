@@ -52,3 +52,14 @@ else()
   target_link_libraries(treesway_web_hash PRIVATE treesway treesway_warnings)
   target_include_directories(treesway_web_hash PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 endif()
+if(EMSCRIPTEN)
+  # The SIMD lanes' exact fused multiply-add against musl's fmaf (web/test/fma_lanes_test.cpp),
+  # run with node by scripts/test-web.sh (synchronous compilation: the loader reads the .wasm
+  # with fs instead of fetch, which fails for a file path under Node 20).
+  add_executable(treesway_fma_lanes_test ${CMAKE_CURRENT_SOURCE_DIR}/web/test/fma_lanes_test.cpp)
+  target_include_directories(treesway_fma_lanes_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+  target_link_libraries(treesway_fma_lanes_test PRIVATE treesway_warnings)
+  target_compile_options(treesway_fma_lanes_test PRIVATE -msimd128 -ffp-contract=off)
+  target_link_options(treesway_fma_lanes_test PRIVATE -sENVIRONMENT=node -sWASM_ASYNC_COMPILATION=0)
+  set_target_properties(treesway_fma_lanes_test PROPERTIES SUFFIX ".js")
+endif()

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The browser test (docs/web.md): builds the page (scripts/web.sh --build-only), the native
-# programs it is compared with (treesway, treesway_web_hash), and runs web/test/web_test.mjs
-# in headless Chromium. scripts/test.sh calls it after ctest.
+# programs it is compared with (treesway, treesway_web_hash), runs the wasm kernels' FMA test
+# in node (web/test/fma_lanes_test.cpp) and web/test/web_test.mjs in headless Chromium. scripts/test.sh calls it after ctest.
 #   scripts/test-web.sh [BUILD_DIR]     native build folder, default build/
 # Exit 0: passed; 1: failed; 77: skipped because a dependency is missing and could not be
 # installed (scripts/install-deps.sh installs chromium, emscripten and the npm packages, so
@@ -31,6 +31,15 @@ if [ ! -f "$build/CMakeCache.txt" ]; then
 fi
 cmake --build "$build" -j"$(nproc)" --target treesway_cli treesway_web_hash
 scripts/web.sh --build-only
+
+# The browser kernels' exact fused multiply-add (SIMD and portable lanes) against binary128,
+# in node (web/test/fma_lanes_test.cpp); the environment as in scripts/web.sh.
+export NODE_PATH="${NODE_PATH:-/usr/share/nodejs}"
+if [ -z "${EM_CACHE:-}" ] && [ ! -w /usr/share/emscripten/cache ]; then
+  export EM_CACHE="${XDG_CACHE_HOME:-$HOME/.cache}/treesway-emscripten"
+fi
+cmake --build build-wasm -j"$(nproc)" --target treesway_fma_lanes_test
+node build-wasm/treesway_fma_lanes_test.js || { echo "test-web.sh: FAILED: fma_lanes_test" >&2; exit 1; }
 
 out=build-wasm/test-web
 start=$(date +%s)

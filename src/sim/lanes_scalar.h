@@ -53,11 +53,36 @@ inline F1 select(M1 m, F1 a, F1 b) { return m.m ? a : b; }
 inline F1 vmin(F1 a, F1 b) { return {a.v < b.v ? a.v : b.v}; }
 inline F1 vmax(F1 a, F1 b) { return {a.v > b.v ? a.v : b.v}; }
 inline F1 vsqrt(F1 a) { return {std::sqrt(a.v)}; }
+#if defined(__EMSCRIPTEN__)
+/// WebAssembly has no fused multiply-add, and musl's software fmaf is not exact there (its
+/// halfway-case fix needs a rounding mode wasm lacks: it rounds every double sum that lands on
+/// a float midpoint away from zero). So: the exact product in a double, the sum, and where that
+/// sum may round wrongly to float (on a midpoint, or |r| <= FLT_MIN) the sum rounded to odd
+/// with TwoSum's error first; the same steps as sim/lanes_wasm128.h's fma4 on one lane.
+inline float exact_fmaf(float a, float b, float c) {
+  const double p = double(a) * double(b), s = p + double(c);
+  uint64_t u;
+  std::memcpy(&u, &s, 8);
+  const float r = static_cast<float>(s);
+  if ((u & 0x1FFFFFFFull) != 0x10000000ull && !(std::fabs(r) <= 1.17549435e-38f)) return r;
+  const double bb = s - p, err = (p - (s - bb)) + (double(c) - bb);
+  if (!(std::fabs(err) > 0.0) || (u & 1) != 0) return r;
+  uint64_t e;
+  std::memcpy(&e, &err, 8);
+  u += ((e ^ u) >> 63) != 0 ? ~uint64_t{0} : uint64_t{1};  // one ulp toward the exact sum
+  double odd;
+  std::memcpy(&odd, &u, 8);
+  return static_cast<float>(odd);
+}
+inline F1 fmadd(F1 a, F1 b, F1 c) { return {exact_fmaf(a.v, b.v, c.v)}; }
+inline F1 fnmadd(F1 a, F1 b, F1 c) { return {exact_fmaf(-a.v, b.v, c.v)}; }
+#else
 /// a b + c and c - a b, each rounded once (IEEE fused multiply-add, as vfmadd / vfnmadd):
-/// std::fma is exact on every platform (hardware where there is one, glibc's exact software
-/// fmaf on x86-64 CPUs without FMA, which also have no AVX2 and run only this build).
+/// std::fma is exact on every native platform (hardware where there is one, glibc's exact
+/// software fmaf on x86-64 CPUs without FMA, which also have no AVX2 and run only this build).
 inline F1 fmadd(F1 a, F1 b, F1 c) { return {std::fma(a.v, b.v, c.v)}; }
 inline F1 fnmadd(F1 a, F1 b, F1 c) { return {std::fma(-a.v, b.v, c.v)}; }
+#endif
 inline F1 vabs(F1 a) {
   uint32_t u;
   std::memcpy(&u, &a.v, 4);

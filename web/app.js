@@ -447,8 +447,7 @@ window.treesway = api;
 
 function frame(now) {
   requestAnimationFrame(frame);
-  const interval = now - perf.last;
-  perf.last = now;
+  const interval = now - perf.last;  // since the last frame drawn
   const w0 = performance.now();
   let drawn = null;
   if (live && pendingPose) {
@@ -475,7 +474,9 @@ function frame(now) {
   // A new tree is drawn from its first stepped pose on (it moves from its first frame), and
   // that first frame draws the bark alone: the leaves (the heavy part of a software-rendered
   // frame) join in the next one.
-  const waiting = live && live.steps === 0;
+  // Nothing is drawn before the first tree arrives: a frame of the bare ground costs as much
+  // shader compiling and rasterising as the bark on a software renderer.
+  const waiting = !live || live.steps === 0;
   if (live?.leaves) live.leaves.visible = live.framesDrawn > 0;
   controls.update();
   if (!waiting) {
@@ -493,10 +494,13 @@ function frame(now) {
       live.asked = true;
     }
   }
-  perf.workMs += performance.now() - w0;
-  perf.frameMs += interval;
-  perf.frames++;
-  api.frames++;
+  if (!waiting) {  // the frame statistics count frames drawn
+    perf.last = now;
+    perf.workMs += performance.now() - w0;
+    perf.frameMs += interval;
+    perf.frames++;
+    api.frames++;
+  }
   if (live && !api.ready && live.framesDrawn > 0) {
     api.ready = true;
     api.readyMs = performance.now();

@@ -29,6 +29,8 @@ if(NOT EMSCRIPTEN)
   find_package(PkgConfig REQUIRED)
   find_package(tomlplusplus REQUIRED)
   find_package(Threads REQUIRED)
+  # LOD meshes (src/tree/lod.cpp): meshopt_simplify with meshopt_SimplifyLockBorder (0.18+).
+  find_package(meshoptimizer 0.18 REQUIRED)
 endif()
 
 # glm's configuration for the code built here (the library, its tests and the program), not
@@ -60,6 +62,11 @@ target_include_directories(treesway PUBLIC
 target_include_directories(treesway PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src /usr/include/stb)
 target_link_libraries(treesway PUBLIC glm::glm Threads::Threads PRIVATE tomlplusplus::tomlplusplus
                       $<BUILD_INTERFACE:treesway_warnings>)
+if(NOT EMSCRIPTEN)
+  # The browser build has no meshoptimizer: build_tree_lods there throws (docs/rendering.md).
+  target_link_libraries(treesway PRIVATE meshoptimizer::meshoptimizer)
+  target_compile_definitions(treesway PRIVATE TREESWAY_HAVE_MESHOPTIMIZER=1)
+endif()
 target_compile_definitions(treesway PRIVATE
   TREESWAY_PRESET_DIR="${CMAKE_CURRENT_SOURCE_DIR}/presets"
   TREESWAY_INSTALLED_PRESET_DIR="${CMAKE_INSTALL_FULL_DATADIR}/treesway/presets")

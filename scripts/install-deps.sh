@@ -11,6 +11,7 @@ packages=(
   build-essential cmake pkg-config git
   libglm-dev libglfw3-dev libepoxy-dev libegl-dev libgl1-mesa-dri libegl-mesa0 libgles-dev
   libstb-dev libtinygltf-dev libtomlplusplus-dev libcli11-dev libimgui-dev nlohmann-json3-dev
+  libmeshoptimizer-dev
   libgtest-dev libgmock-dev googletest libbenchmark-dev
   ffmpeg xvfb xauth imagemagick librsvg2-bin
   clang libclang-rt-14-dev python3

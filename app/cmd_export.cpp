@@ -2,6 +2,7 @@
 // (docs/gltf.md).
 #include <cmath>
 #include <cstdio>
+#include <memory>
 
 #include "command.h"
 #include "common.h"
@@ -9,6 +10,10 @@
 #include "treesway/core/error.h"
 #include "treesway/io/atomic_file.h"
 #include "treesway/io/gltf_export.h"
+#ifdef TREESWAY_HAVE_RENDER
+#include "treesway/render/egl_context.h"
+#include "treesway/render/lod_bake.h"
+#endif
 
 namespace treesway::app {
 namespace {
@@ -19,7 +24,7 @@ struct ExportArgs {
   Limits limits;
   std::string output;
   double duration = 4.0, fps = 30.0, warmup = -1.0;
-  bool loop = false, quiet = false;
+  bool loop = false, quiet = false, lod = false, shared_clips = false;
   long long max_joints = 0;  // signed, so "--max-joints -3" reaches our check, not a wrap
   long long joint_budget = 1024;
   bool max_joints_given = false, joint_budget_given = false, warmup_given = false;
@@ -55,9 +60,35 @@ void run(const ExportArgs& a) {
   }
   if (a.warmup_given && !(a.warmup >= 0.0))
     throw InputError(SourceLocation{"", 0, "--warmup"}, "warm-up " + std::to_string(a.warmup) + " s: allowed >= 0 s");
+  o.shared_clips = a.shared_clips;
+  o.lod = a.lod;
   validate(o);  // bad flags fail before the scene is loaded or simulated
   SceneDesc desc = a.src.load(a.limits);
   a.wind.apply(desc.wind);
+#ifdef TREESWAY_HAVE_RENDER
+  // --lod: the cards' texture is baked by the renderer, headless (render/lod_bake.h).
+  std::unique_ptr<render::EglContext> gl;
+  if (a.lod) {
+    try {
+      gl = std::make_unique<render::EglContext>();
+    } catch (const RuntimeError& e) {
+      throw RuntimeError(std::string("--lod bakes the leaf cards with headless OpenGL: ") + e.what());
+    }
+    o.bake_cards = [](const Tree& tree, const TreeLods& lods, const GltfTreeInput& in) {
+      render::SpeciesLook look;
+      look.leaf_color = in.leaf_color;
+      look.bark_color = in.bark_color;
+      look.leaf_shape = in.leaf_shape;
+      look.bark = in.bark;
+      look.season = in.season;
+      look.leaf_aspect = in.leaf_aspect;
+      look.crossed_leaves = in.crossed_leaves;
+      return render::bake_card_texture(tree, lods, look);
+    };
+  }
+#else
+  if (a.lod) throw RuntimeError("--lod needs the OpenGL renderer to bake the leaf cards; this treesway was built without it");
+#endif
   ProgressBar bar("export", "steps", !a.quiet);
   const GltfExportStats s = export_scene_gltf(desc, a.output, o, bar.callback());
   bar.finish();
@@ -79,6 +110,10 @@ void run(const ExportArgs& a) {
       std::printf("loop:            seamless (seam correction spread over the clip: at most %.3f deg per joint, on %s)\n",
                   s.loop_residual_deg, s.loop_residual_joint.empty() ? "none" : s.loop_residual_joint.c_str());
     std::printf("mesh:            %zu vertices, %zu triangles\n", s.vertices, s.triangles);
+    if (a.lod)
+      std::printf("levels of detail: LOD1 %zu triangles, LOD2 %zu triangles (nodes *_LOD1, *_LOD2, MSFT_lod)\n",
+                  s.lod_triangles[0], s.lod_triangles[1]);
+    if (a.shared_clips) std::printf("shared clips:    %zu trees play another tree's keys\n", s.shared_key_sets);
     std::printf("wrote:           %s (%.2f MB)\n", a.output.c_str(), static_cast<double>(s.bytes) / 1e6);
   }
 }
@@ -91,6 +126,7 @@ RegisterCommand reg(60, [](CLI::App& root) {
       "  treesway export --preset spruce --duration 4 --fps 30 -o spruce.glb\n"
       "  treesway export --scene forest.toml --duration 8 --fps 24 --loop --max-joints 256 -o forest.glb\n"
       "  treesway export --preset spruce --duration 2 --leaf-flutter leaf -o spruce.gltf\n"
+      "  treesway export --preset oak --lod -o oak_lod.glb\n"
       "The file holds a skin per tree and one animation clip 'sway'; see docs/gltf.md.");
   add_scene_options(c, args->src);
   args->wind.add(c);
@@ -120,6 +156,12 @@ RegisterCommand reg(60, [](CLI::App& root) {
   c->add_option("--radial", args->radial, "Vertices around the trunk's rings (fewer on twigs)")
       ->check(CLI::Range(3, 64))
       ->capture_default_str();
+  c->add_flag("--lod", args->lod,
+              "Also write levels of detail: per tree mesh nodes *_LOD1 (~40 % of the triangles) and *_LOD2 (~20 %, leaf "
+              "cards with a baked texture) on the same skin, listed by MSFT_lod");
+  c->add_flag("--shared-clips", args->shared_clips,
+              "Trees of the same species and seed share one set of animation keys (smaller file; they sway in unison). "
+              "Default: every tree its own sway");
   c->add_flag("-q,--quiet", args->quiet, "No progress bar and no summary");
   c->callback([args] { run(*args); });
 });

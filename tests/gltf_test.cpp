@@ -15,7 +15,10 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <map>
+#include <tuple>
 #include <set>
 #include <cstring>
 #include <filesystem>
@@ -711,4 +714,141 @@ TEST(GltfSceneExport, DefaultsFitTheCheckedClients) {
   o.loop = false;
   const GltfExportStats all = export_scene_gltf(desc, path, o);
   EXPECT_GT(all.joints, 3000u);
+}
+
+// ---- Levels of detail (--lod) and shared clips (--shared-clips) ----
+
+TEST(GltfExport, LevelsOfDetailShareTheSkinAndMoveLikeTheFullMesh) {
+  const Tree tree = make_tree(8, 5, 3);
+  GltfExportOptions o = small_options();
+  o.lod = true;
+  // The library has no GL: the card texture is given (the CLI bakes it with the renderer).
+  Image cards(16, 32, 4);
+  for (size_t i = 0; i < cards.pixels.size(); i += 4) cards.pixels[i + 1] = cards.pixels[i + 3] = uint8_t(i % 256);
+  const Mesh bark = build_bark_mesh(tree.skeleton, o.bark);
+  const TreeLods lods = build_tree_lods(tree, bark, build_leaf_model(0.5f, false), o.lod_options);
+  GltfWriter w(o);
+  GltfTreeInput in;
+  in.tree = &tree;
+  in.name = "tree0 test";
+  in.species = "test";
+  in.lods = &lods;
+  in.card_texture = &cards;
+  w.add_tree(in);
+  const size_t S = gltf_sample_count(o);
+  for (size_t k = 0; k < S; ++k) {
+    const Pose p = make_pose(tree, double(k) / double(S - 1));
+    w.add_sample(k, {&p});
+  }
+  const fs::path path = temp_dir() / "lod.glb";
+  const GltfExportStats s = w.write(path);
+  EXPECT_EQ(s.lod_triangles[0], lods.levels[1].triangles());
+  EXPECT_EQ(s.lod_triangles[1], lods.levels[2].triangles());
+  const tinygltf::Model m = load_glb(path);
+  EXPECT_NE(std::find(m.extensionsUsed.begin(), m.extensionsUsed.end(), "MSFT_lod"), m.extensionsUsed.end());
+  // The full mesh node (in the scene) lists the two levels, which are not in the scene.
+  int full = -1;
+  for (size_t i = 0; i < m.nodes.size(); ++i)
+    if (m.nodes[i].name == "tree0 test mesh_LOD0") full = int(i);
+  ASSERT_GE(full, 0);
+  const tinygltf::Node& n0 = m.nodes[size_t(full)];
+  ASSERT_TRUE(n0.extensions.count("MSFT_lod"));
+  const auto& ids = n0.extensions.at("MSFT_lod").Get("ids");
+  ASSERT_EQ(ids.ArrayLen(), 2u);
+  ASSERT_EQ(n0.extras.Get("MSFT_screencoverage").ArrayLen(), 3u);
+  const std::vector<int>& roots = m.scenes[0].nodes;
+  for (int level = 1; level <= 2; ++level) {
+    const auto li = size_t(ids.Get(level - 1).GetNumberAsInt());
+    const tinygltf::Node& nl = m.nodes[li];
+    EXPECT_EQ(nl.name, "tree0 test mesh_LOD" + std::to_string(level));
+    EXPECT_EQ(nl.skin, n0.skin);
+    EXPECT_EQ(std::find(roots.begin(), roots.end(), int(li)), roots.end());
+    const auto& mesh = m.meshes[size_t(nl.mesh)];
+    ASSERT_EQ(mesh.primitives.size(), 2u);  // bark and leaves (or cards)
+    // Weights sum to 1 and joints exist, on both primitives.
+    for (const auto& p : mesh.primitives) {
+      const auto jw = read_accessor<float>(m, p.attributes.at("WEIGHTS_0"), 4);
+      const auto jj = read_accessor<uint16_t>(m, p.attributes.at("JOINTS_0"), 4);
+      for (size_t v = 0; v < jw.size() / 4; ++v) {
+        ASSERT_NEAR(jw[v * 4] + jw[v * 4 + 1] + jw[v * 4 + 2] + jw[v * 4 + 3], 1.0f, 1e-6f);
+        for (int c = 0; c < 4; ++c) ASSERT_LT(jj[v * 4 + c], m.skins[size_t(n0.skin)].joints.size());
+      }
+    }
+    // Bark: each LOD vertex is a full-mesh vertex, and at every key it lands where that one does.
+    const auto full_rest = read_accessor<float>(m, m.meshes[size_t(n0.mesh)].primitives[0].attributes.at("POSITION"), 3);
+    const auto lod_rest = read_accessor<float>(m, mesh.primitives[0].attributes.at("POSITION"), 3);
+    std::map<std::tuple<float, float, float>, size_t> index_of;
+    for (size_t v = 0; v < full_rest.size() / 3; ++v) index_of[{full_rest[v * 3], full_rest[v * 3 + 1], full_rest[v * 3 + 2]}] = v;
+    for (int k : {0, int(S / 2), int(S - 1)}) {
+      const auto pf = skinned_positions(m, size_t(full), 0, k), pl = skinned_positions(m, li, 0, k);
+      for (size_t v = 0; v < pl.size(); ++v) {
+        auto it = index_of.find({lod_rest[v * 3], lod_rest[v * 3 + 1], lod_rest[v * 3 + 2]});
+        ASSERT_NE(it, index_of.end()) << "LOD vertex " << v << " is not a full-mesh vertex";
+        ASSERT_LT(glm::length(pl[v] - pf[it->second]), 1e-4f) << "level " << level << " key " << k;
+      }
+    }
+  }
+  // The cards' material: alpha-masked, its colour texture the card image.
+  bool card_material = false;
+  for (const auto& mat : m.materials)
+    if (mat.name == "leaf cards test") {
+      card_material = true;
+      EXPECT_EQ(mat.alphaMode, "MASK");
+      EXPECT_GE(mat.pbrMetallicRoughness.baseColorTexture.index, 0);
+    }
+  EXPECT_TRUE(card_material);
+  // Without a card texture and without a baker, a tree with leaves cannot be written.
+  GltfWriter bad(o);
+  GltfTreeInput no_cards = in;
+  no_cards.card_texture = nullptr;
+  EXPECT_THROW(bad.add_tree(no_cards), RuntimeError);
+}
+
+TEST(GltfSceneExport, InstancesGetTheirOwnKeysUnlessSharedClips) {
+  SceneDesc desc = scene_from_preset("birch", 1);
+  desc.trees[0].params.ifs.depth = 2;  // a small birch: the test is about the keys
+  SceneTreeDesc second = desc.trees[0];  // same species and seed: same mesh and joints
+  second.position = Vec3(9.0f, 3.0f, 0.0f);
+  second.yaw_deg = 40.0f;
+  desc.trees.push_back(second);
+  GltfExportOptions o;
+  o.duration_s = 0.3;
+  o.fps = 10.0;
+  o.max_joints = 40;
+  o.leaf_flutter = LeafFlutterBake::None;
+  // The rotation output accessors of tree t's joint nodes, and their keys.
+  auto keys = [](const tinygltf::Model& m, int tree) {
+    std::vector<std::pair<int, std::vector<float>>> out;
+    const std::string prefix = "tree" + std::to_string(tree) + "_seg";
+    for (const auto& ch : m.animations[0].channels)
+      if (ch.target_path == "rotation" && m.nodes[size_t(ch.target_node)].name.rfind(prefix, 0) == 0) {
+        const int acc = m.animations[0].samplers[size_t(ch.sampler)].output;
+        out.push_back({acc, read_accessor<float>(m, acc, 4)});
+      }
+    return out;
+  };
+  const fs::path own_path = temp_dir() / "own.glb", shared_path = temp_dir() / "shared_clips.glb";
+  const GltfExportStats own_stats = export_scene_gltf(desc, own_path, o);
+  EXPECT_EQ(own_stats.shared_key_sets, 0u);
+  const tinygltf::Model own = load_glb(own_path);
+  const auto a = keys(own, 0), b = keys(own, 1);
+  ASSERT_EQ(a.size(), 40u);
+  ASSERT_EQ(a.size(), b.size());
+  size_t differ = 0;
+  for (size_t j = 0; j < a.size(); ++j) {
+    EXPECT_NE(a[j].first, b[j].first);  // no accessor shared
+    differ += a[j].second != b[j].second;
+  }
+  EXPECT_GT(differ, a.size() / 2) << "two instances swayed alike: each must have its own state";
+
+  o.shared_clips = true;
+  const GltfExportStats shared_stats = export_scene_gltf(desc, shared_path, o);
+  EXPECT_EQ(shared_stats.shared_key_sets, 1u);
+  const tinygltf::Model sh = load_glb(shared_path);
+  const auto c = keys(sh, 0), d = keys(sh, 1);
+  ASSERT_EQ(c.size(), d.size());
+  for (size_t j = 0; j < c.size(); ++j) EXPECT_EQ(c[j].first, d[j].first);  // one set of keys for both
+  EXPECT_EQ(c[5].second, a[5].second);  // the first instance's own sway
+  EXPECT_LT(shared_stats.bytes, own_stats.bytes);
+  EXPECT_TRUE(sh.asset.extras.Get("treesway_export").Get("shared_clips").Get<bool>());
 }

@@ -260,6 +260,15 @@ struct SharedMesh {
   GltfMeshData bark, leaves;
   size_t joint_count = 0;
   int gltf_mesh = -1;
+  // With lod: levels 1 and 2 (index 0 and 1), skinned by the same joints.
+  bool lod = false;
+  GltfMeshData lod_bark[2], lod_leaves[2];
+  Leaves lod_leaf_set[2];        // the leaves (or cards) of each level, for their colours
+  float card_aspect = 1.0f;
+  Image card_texture;            // level 2's cards (empty for a leafless tree)
+  Image impostor;                // the impostor atlas hook's image, if any
+  int gltf_lod_mesh[2] = {-1, -1};
+  float switch_distance_m[2] = {0.0f, 0.0f};
 };
 
 struct TreeEntry {
@@ -449,10 +458,18 @@ SpeciesMaterials add_species_materials(tinygltf::Model& model, BufferBuilder& bb
 // the rest geometry), so the interior is darker than the rim in any client; for leaves also
 // the per-leaf colour (leaf_colors), divided by the texture's mean so that texture x COLOR_0
 // is the leaf's colour. All values in [0, 1].
+// `leaf_set`: the leaves the leaf mesh holds when they are not the tree's own (a level of
+// detail's; the crown's light is still the full tree's).
 void crown_colors(const GltfTreeInput& in, const Vec3& leaf_mean, const GltfMeshData& bark, const GltfMeshData& leaves,
-                  std::vector<Vec4>& bark_color, std::vector<Vec4>& leaf_color) {
-  const Tree& tree = *in.tree;
-  const CrownLight light(tree, in.leaf_aspect, leaf_card_fill(in.leaf_shape), in.crossed_leaves);
+                  std::vector<Vec4>& bark_color, std::vector<Vec4>& leaf_color, const Leaves* leaf_set = nullptr) {
+  const Tree& full = *in.tree;
+  Tree lod_tree;
+  if (leaf_set) {
+    lod_tree.skeleton = full.skeleton;
+    lod_tree.leaves = *leaf_set;
+  }
+  const Tree& tree = leaf_set ? lod_tree : full;
+  const CrownLight light(full, in.leaf_aspect, leaf_card_fill(in.leaf_shape), in.crossed_leaves);
   float top = 0.0f;
   for (size_t i = 0; i < tree.skeleton.size(); ++i) top = std::max(top, tree.skeleton.tip(i).z);
   const float base_h = in.bark == BarkPattern::birch ? bark_base_height_m(top) : 0.0f;
@@ -658,7 +675,61 @@ size_t GltfWriter::add_tree(const GltfTreeInput& input) {
       }
       sm.leaves.indices = leaves.indices;
     }
-    for (const auto* m : {&sm.bark, &sm.leaves})
+    if (im.options.lod) {
+      // Levels 1 and 2 on the same joints: bark vertices as the full ones (their segments'
+      // joints), a level-1 leaf on the joint of the leaf it stands for (so it flutters with
+      // its cluster), a card rigidly on its segment's joint.
+      TreeLods built;
+      const TreeLods* lods = input.lods;
+      if (!lods) {
+        built = build_tree_lods(tree, bark, build_leaf_model(input.leaf_aspect, input.crossed_leaves), im.options.lod_options);
+        lods = &built;
+      }
+      sm.lod = true;
+      for (int level = 1; level < kLodLevels; ++level) {
+        const LodLevel& L = lods->levels[size_t(level)];
+        GltfMeshData& mb = sm.lod_bark[level - 1];
+        GltfMeshData& ml = sm.lod_leaves[level - 1];
+        for (const MeshVertex& v : L.bark.vertices) {
+          TREESWAY_CHECK(v.segment < tree.skeleton.size(), "LOD bark vertex with a bad segment");
+          const auto j0 = static_cast<uint16_t>(e.plan.joint_of_segment[v.segment]);
+          const int32_t p = parent[v.segment];
+          const auto j1 = p < 0 ? j0 : static_cast<uint16_t>(e.plan.joint_of_segment[static_cast<size_t>(p)]);
+          const float w = std::clamp(std::isfinite(v.weight) ? v.weight : 1.0f, 0.0f, 1.0f);
+          append_vertex(mb, v, j0, w, j1, 1.0f - w);
+        }
+        mb.indices = L.bark.indices;
+        sm.switch_distance_m[level - 1] = L.switch_distance_m;
+        if (L.leaves.count() == 0) continue;
+        std::vector<uint32_t> leaf_of_vertex;
+        Tree lt;
+        lt.skeleton = tree.skeleton;
+        lt.leaves = L.leaves;
+        const Mesh lm = build_leaf_mesh(lt, L.leaf_model, &leaf_of_vertex);
+        for (size_t i = 0; i < lm.vertices.size(); ++i) {
+          const uint32_t k = leaf_of_vertex[i];
+          const auto j = static_cast<uint16_t>(L.cards ? e.plan.joint_of_segment[static_cast<size_t>(L.leaves.segment[k])]
+                                                       : e.plan.joint_of_leaf[L.source_leaf[k]]);
+          append_vertex(ml, lm.vertices[i], j, 1.0f, j, 0.0f);
+        }
+        ml.indices = lm.indices;
+        sm.lod_leaf_set[level - 1] = L.leaves;
+        if (L.cards) sm.card_aspect = L.card_aspect;
+      }
+      if (lods->levels[2].leaves.count() > 0) {
+        if (input.card_texture) {
+          sm.card_texture = *input.card_texture;
+        } else {
+          if (!im.options.bake_cards)
+            throw RuntimeError("glTF levels of detail: the card texture of '" + input.name +
+                               "' is needed and no baker was given (GltfExportOptions::bake_cards, render::bake_card_texture)");
+          sm.card_texture = im.options.bake_cards(tree, *lods, input);
+        }
+        TREESWAY_CHECK(sm.card_texture.channels == 4 && !sm.card_texture.empty(), "the card texture must be RGBA");
+      }
+      if (im.options.impostor_atlas) sm.impostor = im.options.impostor_atlas(tree, input);
+    }
+    for (const auto* m : {&sm.bark, &sm.leaves, &sm.lod_bark[0], &sm.lod_leaves[0], &sm.lod_bark[1], &sm.lod_leaves[1]})
       for (uint32_t idx : m->indices) TREESWAY_CHECK(idx < m->vertex_count(), "mesh index out of range");
     e.mesh = im.meshes.size();
     im.mesh_of_tree[input.tree] = e.mesh;
@@ -672,7 +743,7 @@ size_t GltfWriter::add_tree(const GltfTreeInput& input) {
   // meshes, the rotation keys, and translation keys for at most every joint.
   double bytes = static_cast<double>(im.total_joints) * static_cast<double>(im.samples) * (16.0 + 12.0);
   for (const SharedMesh& m : im.meshes)
-    for (const GltfMeshData* d : {&m.bark, &m.leaves})
+    for (const GltfMeshData* d : {&m.bark, &m.leaves, &m.lod_bark[0], &m.lod_leaves[0], &m.lod_bark[1], &m.lod_leaves[1]})
       bytes += static_cast<double>(d->vertex_count()) * 56.0 + static_cast<double>(d->indices.size()) * 4.0;
   if (bytes > 4.0e9)
     throw InputError(SourceLocation{"", 0, "--max-joints"},
@@ -786,6 +857,7 @@ GltfExportStats GltfWriter::write(const std::filesystem::path& path) {
 
   // Meshes: one glTF mesh per distinct tree geometry, bark and leaves as two primitives.
   std::map<std::tuple<std::string, float, float, float, float, float, float, int, int, int, float>, SpeciesMaterials> material_of;
+  std::map<size_t, int> card_material_of, impostor_image_of;
   for (size_t mi = 0; mi < im.meshes.size(); ++mi) {
     SharedMesh& sm = im.meshes[mi];
     tinygltf::Mesh mesh;
@@ -804,10 +876,9 @@ GltfExportStats GltfWriter::write(const std::filesystem::path& path) {
     const SpeciesMaterials& mats = known->second;
     std::vector<Vec4> bark_color, leaf_color;
     crown_colors(in, mats.leaf_mean, sm.bark, sm.leaves, bark_color, leaf_color);
-    for (GltfMeshData* m : {&sm.bark, &sm.leaves}) {
-      const int mat = m == &sm.bark ? mats.bark : mats.leaf;
-      const std::vector<Vec4>& color = m == &sm.bark ? bark_color : leaf_color;
-      if (m->vertex_count() == 0 || m->indices.empty()) continue;
+    // One primitive: every attribute in its own view (docs/gltf.md "buffer").
+    auto add_primitive = [&](tinygltf::Mesh& target, GltfMeshData* m, int mat, const std::vector<Vec4>& color, size_t& tris) {
+      if (m->vertex_count() == 0 || m->indices.empty()) return;
       const size_t nv = m->vertex_count();
       tinygltf::Primitive prim;
       prim.mode = TINYGLTF_MODE_TRIANGLES;
@@ -838,14 +909,54 @@ GltfExportStats GltfWriter::write(const std::filesystem::path& path) {
         prim.indices = bb.accessor(bb.view(m->indices.data(), m->indices.size() * 4, TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER), 0,
                                    m->indices.size(), TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT, TINYGLTF_TYPE_SCALAR);
       }
-      stats.vertices += nv;
-      stats.triangles += m->indices.size() / 3;
-      mesh.primitives.push_back(prim);
-    }
+      if (&tris == &stats.triangles) stats.vertices += nv;  // level 0's, as without LODs
+      tris += m->indices.size() / 3;
+      target.primitives.push_back(prim);
+    };
+    for (GltfMeshData* m : {&sm.bark, &sm.leaves})
+      add_primitive(mesh, m, m == &sm.bark ? mats.bark : mats.leaf, m == &sm.bark ? bark_color : leaf_color, stats.triangles);
     TREESWAY_CHECK(!mesh.primitives.empty(), "a tree without bark or leaf triangles");
     sm.gltf_mesh = static_cast<int>(model.meshes.size());
     model.meshes.push_back(mesh);
+    if (!sm.lod) continue;
+    // Levels 1 and 2: the species' bark material; level 1's leaves the leaf material, level
+    // 2's cards their own (the baked card texture, alpha-masked like the leaves).
+    int card_material = -1;
+    if (!sm.card_texture.empty()) {
+      tinygltf::Material cards = model.materials[static_cast<size_t>(mats.leaf)];
+      cards.name = "leaf cards " + species;
+      cards.normalTexture = tinygltf::NormalTextureInfo();
+      cards.pbrMetallicRoughness.baseColorTexture.index = embed_texture(model, bb, sm.card_texture, false, "leaf cards " + species);
+      card_material = static_cast<int>(model.materials.size());
+      model.materials.push_back(cards);
+      card_material_of[mi] = card_material;
+    }
+    for (int level = 0; level < 2; ++level) {
+      tinygltf::Mesh lod;
+      lod.name = mesh.name + "_LOD" + std::to_string(level + 1);
+      const bool cards = level == 1;
+      std::vector<Vec4> lb, ll;
+      // Cards carry their colour in the texture: COLOR_0 varies it relatively (leaf colour
+      // over the species' mean), as the renderer does with a leaf texture of one's own.
+      crown_colors(in, cards ? glm::max(in.leaf_color, Vec3(0.02f)) : mats.leaf_mean, sm.lod_bark[level], sm.lod_leaves[level], lb,
+                   ll, &sm.lod_leaf_set[level]);
+      add_primitive(lod, &sm.lod_bark[level], mats.bark, lb, stats.lod_triangles[level]);
+      add_primitive(lod, &sm.lod_leaves[level], cards ? card_material : mats.leaf, ll, stats.lod_triangles[level]);
+      TREESWAY_CHECK(!lod.primitives.empty(), "a level of detail without triangles");
+      sm.gltf_lod_mesh[level] = static_cast<int>(model.meshes.size());
+      model.meshes.push_back(lod);
+    }
+    if (!sm.impostor.empty()) {
+      tinygltf::Image img;
+      img.name = "impostor " + species;
+      img.mimeType = "image/png";
+      const std::string png = encode_png(gltf_texture_image(sm.impostor, false));
+      img.bufferView = bb.view(png.data(), png.size());
+      impostor_image_of[mi] = static_cast<int>(model.images.size());
+      model.images.push_back(img);
+    }
   }
+  if (im.options.lod) model.extensionsUsed.push_back("MSFT_lod");
   for (const tinygltf::Material& m : model.materials)
     if (m.extensions.count("KHR_materials_diffuse_transmission")) {
       model.extensionsUsed.push_back("KHR_materials_diffuse_transmission");
@@ -861,26 +972,61 @@ GltfExportStats GltfWriter::write(const std::filesystem::path& path) {
   model.accessors[static_cast<size_t>(time_acc)].maxValues = {times.back()};
 
   // All rotation keys in one view, all translation keys in another; one accessor per joint.
-  const int rot_view = bb.view(im.rot.data(), im.rot.size() * sizeof(Quat));
+  // With shared clips only the keys that are played are written: rot_slot[g] is joint g's
+  // place in the view.
+  std::vector<Quat> rot_keys;
+  const std::vector<Quat>* rot_data = &im.rot;
+  std::vector<size_t> rot_slot(im.total_joints);
+  for (size_t j = 0; j < im.total_joints; ++j) rot_slot[j] = j;
   static_assert(sizeof(Quat) == 16, "glm::quat stored x, y, z, w (GLM_FORCE_XYZW_ONLY), as glTF wants");
   // Translation channels only where the local translation moves (grouped joints, leaves on
   // a group's later segments); elsewhere the node's rest translation stays.
   const float eps = 1e-5f;  // m (per metre of offset): below what float poses resolve on a tall tree
+  // --shared-clips: a tree whose mesh (hence joint plan) an earlier tree has takes that
+  // tree's keys: key_tree[t] is the tree whose keys tree t plays.
+  std::vector<size_t> key_tree(im.trees.size());
+  {
+    std::map<size_t, size_t> first_of_mesh;
+    for (size_t t = 0; t < im.trees.size(); ++t) {
+      auto it = first_of_mesh.emplace(im.trees[t].mesh, t).first;
+      key_tree[t] = im.options.shared_clips ? it->second : t;
+      if (key_tree[t] != t) ++stats.shared_key_sets;
+    }
+  }
+  std::vector<uint8_t> owns(im.total_joints, 1);
+  for (size_t t = 0; t < im.trees.size(); ++t)
+    if (key_tree[t] != t)
+      for (size_t j = 0; j < im.trees[t].plan.joints.size(); ++j) owns[im.trees[t].first_joint + j] = 0;
   std::vector<uint8_t> moves(im.total_joints, 0);
+  std::vector<size_t> moving_slot(im.total_joints, 0);
   std::vector<Vec3> moving;
   for (size_t j = 0; j < im.total_joints; ++j) {
+    if (!owns[j]) continue;
     const Vec3* t = &im.trans[j * S];
     for (size_t k = 1; k < S && !moves[j]; ++k)
       if (glm::length(t[k] - t[0]) > eps * std::max(1.0f, glm::length(t[0]))) moves[j] = 1;
-    if (moves[j]) moving.insert(moving.end(), t, t + S);
+    if (moves[j]) {
+      moving_slot[j] = moving.size() / S;
+      moving.insert(moving.end(), t, t + S);
+    }
   }
+  if (im.options.shared_clips) {
+    for (size_t j = 0; j < im.total_joints; ++j)
+      if (owns[j]) {
+        rot_slot[j] = rot_keys.size() / S;
+        rot_keys.insert(rot_keys.end(), im.rot.begin() + std::ptrdiff_t(j * S), im.rot.begin() + std::ptrdiff_t((j + 1) * S));
+      }
+    rot_data = &rot_keys;
+  }
+  const int rot_view = bb.view(rot_data->data(), rot_data->size() * sizeof(Quat));
   const int trans_view = moving.empty() ? -1 : bb.view(moving.data(), moving.size() * sizeof(Vec3));
 
   tinygltf::Animation anim;
   // A looping clip ends in "-loop": Godot's importer (3 and 4) then sets the clip to loop
   // and strips the suffix; other clients keep the name.
   anim.name = im.options.loop ? "sway-loop" : "sway";
-  size_t moving_index = 0;
+  // Output accessors per joint that owns keys, made once and reused by the trees sharing them.
+  std::vector<int> rot_acc(im.total_joints, -1), trans_acc(im.total_joints, -1);
   for (size_t ti = 0; ti < im.trees.size(); ++ti) {
     const TreeEntry& e = im.trees[ti];
     const size_t nj = e.plan.joints.size();
@@ -941,26 +1087,60 @@ GltfExportStats GltfWriter::write(const std::filesystem::path& path) {
                          {"segments", e.input.tree->skeleton.size()},
                          {"leaves", e.input.tree->leaves.count()},
                          {"leaf_flutter", to_string(e.plan.flutter)}};
+    const SharedMesh& tm = im.meshes[e.mesh];
+    if (tm.lod) {
+      const LodOptions& lo = im.options.lod_options;
+      tx["lod"] = {{"switch_distance_m", {tm.switch_distance_m[0], tm.switch_distance_m[1]}},
+                   {"switch_height_px", {lo.switch_height_px[0], lo.switch_height_px[1]}},
+                   {"screen_height_px", lo.screen_height_px},
+                   {"fov_deg", lo.fov_deg}};
+      auto imp = impostor_image_of.find(e.mesh);
+      if (imp != impostor_image_of.end()) tx["impostor_image"] = imp->second;
+    }
     tree_node.extras = to_value(tx);
     const int tree_node_index = static_cast<int>(model.nodes.size());
     model.nodes.push_back(tree_node);
     tinygltf::Node mesh_node;
-    mesh_node.name = tree_node.name + " mesh";
-    mesh_node.mesh = im.meshes[e.mesh].gltf_mesh;
+    mesh_node.name = tree_node.name + (tm.lod ? " mesh_LOD0" : " mesh");
+    mesh_node.mesh = tm.gltf_mesh;
     mesh_node.skin = static_cast<int>(model.skins.size() - 1);
     const int mesh_node_index = static_cast<int>(model.nodes.size());
     model.nodes.push_back(mesh_node);
+    if (tm.lod) {
+      // Levels 1 and 2: nodes of their own with the same skin (so the same clip moves them),
+      // not in the scene (a client without MSFT_lod would draw all three on top of each
+      // other), listed by the full mesh node's MSFT_lod with the screen coverage (share of
+      // the screen's height) each level is drawn down to (docs/gltf.md "Levels of detail").
+      tinygltf::Value::Array ids;
+      for (int level = 0; level < 2; ++level) {
+        tinygltf::Node lod_node;
+        lod_node.name = tree_node.name + " mesh_LOD" + std::to_string(level + 1);
+        lod_node.mesh = tm.gltf_lod_mesh[level];
+        lod_node.skin = mesh_node.skin;
+        ids.push_back(tinygltf::Value(static_cast<int>(model.nodes.size())));
+        model.nodes.push_back(lod_node);
+      }
+      const LodOptions& lo = im.options.lod_options;
+      tinygltf::Value::Object msft_lod;
+      msft_lod["ids"] = tinygltf::Value(std::move(ids));
+      tinygltf::Node& full = model.nodes[static_cast<size_t>(mesh_node_index)];
+      full.extensions["MSFT_lod"] = tinygltf::Value(std::move(msft_lod));
+      const double h = static_cast<double>(lo.screen_height_px);
+      full.extras = to_value(nlohmann::json{{"MSFT_screencoverage", {lo.switch_height_px[0] / h, lo.switch_height_px[1] / h, 0.0}}});
+    }
     if (model.scenes.empty()) model.scenes.emplace_back();
     model.scenes[0].nodes.push_back(tree_node_index);
     model.scenes[0].nodes.push_back(mesh_node_index);
     if (ti == 0) stats.leaf_flutter = to_string(e.plan.flutter);
 
     for (size_t j = 0; j < nj; ++j) {
-      const size_t g = e.first_joint + j;
+      const size_t g = im.trees[key_tree[ti]].first_joint + j;  // the joint whose keys this one plays
+      if (rot_acc[g] < 0)
+        rot_acc[g] = bb.accessor(rot_view, rot_slot[g] * S * sizeof(Quat), S, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC4);
       tinygltf::AnimationSampler rs;
       rs.input = time_acc;
       rs.interpolation = "LINEAR";
-      rs.output = bb.accessor(rot_view, g * S * sizeof(Quat), S, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC4);
+      rs.output = rot_acc[g];
       anim.samplers.push_back(rs);
       tinygltf::AnimationChannel rc;
       rc.sampler = static_cast<int>(anim.samplers.size() - 1);
@@ -971,8 +1151,9 @@ GltfExportStats GltfWriter::write(const std::filesystem::path& path) {
         tinygltf::AnimationSampler ts;
         ts.input = time_acc;
         ts.interpolation = "LINEAR";
-        ts.output = bb.accessor(trans_view, moving_index * S * sizeof(Vec3), S, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC3);
-        ++moving_index;
+        if (trans_acc[g] < 0)
+          trans_acc[g] = bb.accessor(trans_view, moving_slot[g] * S * sizeof(Vec3), S, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC3);
+        ts.output = trans_acc[g];
         anim.samplers.push_back(ts);
         tinygltf::AnimationChannel tc;
         tc.sampler = static_cast<int>(anim.samplers.size() - 1);
@@ -1004,6 +1185,8 @@ GltfExportStats GltfWriter::write(const std::filesystem::path& path) {
                                {"max_joints", im.options.max_joints},
                                {"joint_budget", im.options.joint_budget},
                                {"leaf_flutter_requested", to_string(im.options.leaf_flutter)},
+                               {"shared_clips", im.options.shared_clips},
+                               {"lod", im.options.lod},
                                {"axes", "glTF +y up; converted from treesway +z up by (x, y, z) -> (x, z, -y)"}};
   model.asset.extras = to_value(extras);
 

@@ -94,7 +94,7 @@ double leaf_area(const Leaves& lv, float aspect, bool two_quads) {
 
 /// Level 1's leaves: `keep` of every 1 leaves in their order (error diffusion: evenly along
 /// each branch), each grown by sqrt(1 / keep) so the leaf area stays.
-Leaves thin_leaves(const Leaves& lv, double keep) {
+Leaves thin_leaves(const Leaves& lv, double keep, std::vector<uint32_t>& source) {
   Leaves out;
   const size_t n = lv.count();
   double acc = 0.5;
@@ -109,6 +109,7 @@ Leaves thin_leaves(const Leaves& lv, double keep) {
   if (chosen.empty() && n > 0) chosen.push_back(0);
   const float grow = chosen.empty() ? 1.0f : float(std::sqrt(double(n) / double(chosen.size())));
   out.resize(chosen.size());
+  source.assign(chosen.begin(), chosen.end());
   for (size_t k = 0; k < chosen.size(); ++k) {
     const size_t i = chosen[k];
     out.segment[k] = lv.segment[i];
@@ -164,8 +165,9 @@ std::vector<LodCluster> make_clusters(const Tree& tree, float leaf_aspect, int p
       const Vec3 z = card_normal(axis);
       const Vec3 x = glm::normalize(glm::cross(axis, z));
       // The extent of the members' blades (stalk, tip and the two edges at mid-blade) in
-      // the card frame: y along the run from its base, x and z across it.
-      float y_lo = 0.0f, y_hi = 0.0f, across = 0.0f;
+      // the card frame: y along the run from its base, x and z across it. The card is
+      // centred on the blades (not on the axis), square across: its two quads span x and z.
+      Vec3 lo(0.0f), hi(0.0f);
       bool first = true;
       for (uint32_t l : c.leaves) {
         const auto s = size_t(lv.segment[l]);
@@ -177,17 +179,18 @@ std::vector<LodCluster> make_clusters(const Tree& tree, float leaf_aspect, int p
                              stalk + q * Vec3(-0.5f * leaf_aspect * size, 0.5f * size, 0.0f)};
         for (const Vec3& p : pts) {
           const Vec3 d = p - sk.base[s0];
-          const float y = glm::dot(d, axis);
-          y_lo = first ? y : std::min(y_lo, y);
-          y_hi = first ? y : std::max(y_hi, y);
+          const Vec3 f(glm::dot(d, x), glm::dot(d, axis), glm::dot(d, z));
+          lo = first ? f : glm::min(lo, f);
+          hi = first ? f : glm::max(hi, f);
           first = false;
-          across = std::max({across, std::abs(glm::dot(d, x)), std::abs(glm::dot(d, z))});
         }
       }
-      const float len = std::max(y_hi - y_lo, 1e-3f), mid = 0.5f * (y_lo + y_hi);
+      const Vec3 mid = 0.5f * (lo + hi);
+      const float len = std::max(hi.y - lo.y, 1e-3f);
+      const float across = std::max({hi.x - lo.x, hi.z - lo.z, 1e-3f});
       c.length = len * card_scale;
-      c.width = std::max(2.0f * across, 1e-3f) * card_scale;
-      c.origin = sk.base[s0] + axis * (mid - 0.5f * c.length);
+      c.width = across * card_scale;
+      c.origin = sk.base[s0] + x * mid.x + z * mid.z + axis * (mid.y - 0.5f * c.length);
       c.rotation = glm::normalize(glm::quat_cast(Mat3(x, axis, z)));
       out.push_back(std::move(c));
     }
@@ -269,6 +272,8 @@ TreeLods build_tree_lods(const Tree& tree, const Mesh& full_bark, const Mesh& le
   l0.level = 0;
   l0.bark = full_bark;
   l0.leaves = tree.leaves;
+  l0.source_leaf.resize(tree.leaves.count());
+  for (size_t i = 0; i < l0.source_leaf.size(); ++i) l0.source_leaf[i] = uint32_t(i);
   l0.leaf_model = leaf_model;
   l0.bark_triangles = full_bark_tris;
   l0.leaf_triangles = full_leaf_tris;
@@ -306,7 +311,7 @@ TreeLods build_tree_lods(const Tree& tree, const Mesh& full_bark, const Mesh& le
       L.bark_triangles = L.bark.triangle_count();
       const double leaf_budget = double(target) - double(L.bark_triangles);
       const double keep = full_leaf_tris == 0 ? 1.0 : std::clamp(leaf_budget / double(full_leaf_tris), 0.02, 1.0);
-      L.leaves = thin_leaves(tree.leaves, keep);
+      L.leaves = thin_leaves(tree.leaves, keep, L.source_leaf);
       L.leaf_model = leaf_model;
       L.leaf_triangles = L.leaves.count() * model_tris;
       L.leaf_area_m2 = leaf_area(L.leaves, aspect, two_quads);
@@ -331,6 +336,7 @@ TreeLods build_tree_lods(const Tree& tree, const Mesh& full_bark, const Mesh& le
       L.cards = true;
       L.leaf_model = build_card_model(L.card_aspect);
       L.leaves.resize(lods.clusters.size());
+      L.source_leaf.resize(lods.clusters.size());
       size_t represented = 0;
       for (size_t c = 0; c < lods.clusters.size(); ++c) {
         LodCluster& cl = lods.clusters[c];
@@ -351,6 +357,7 @@ TreeLods build_tree_lods(const Tree& tree, const Mesh& full_bark, const Mesh& le
         for (uint32_t l : cl.leaves) tint += tree.leaves.tint[l];
         L.leaves.tint[c] = tint / float(cl.leaves.size());
         L.leaves.phase[c] = tree.leaves.phase[cl.leaves.front()];
+        L.source_leaf[c] = cl.leaves.front();
         represented += cl.leaves.size();
       }
       L.leaf_triangles = L.leaves.count() * 4;

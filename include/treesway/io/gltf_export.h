@@ -16,21 +16,25 @@
 #include <cstddef>
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
 
+#include "treesway/core/image.h"
 #include "treesway/core/limits.h"
 #include "treesway/core/math.h"
 #include "treesway/core/progress.h"
 #include "treesway/sim/pose.h"
 #include "treesway/tree/mesh.h"
 #include "treesway/tree/appearance.h"
+#include "treesway/tree/lod.h"
 #include "treesway/tree/skeleton.h"
 
 namespace treesway {
 
-struct SceneDesc;  // sim/scene.h
+struct SceneDesc;      // sim/scene.h
+struct GltfTreeInput;  // below
 
 /// How leaf flutter (Pose::leaf_rotation) is baked into joints.
 enum class LeafFlutterBake {
@@ -68,6 +72,23 @@ struct GltfExportOptions {
   int threads = 0;                  ///< simulation threads, 0 = all cores (results identical at any count)
   BarkMeshOptions bark;
   Limits limits;
+  /// Instances of one tree (same species and seed, hence the same mesh and joints) share one
+  /// set of keys: the first instance's sway plays on all of them (smaller files; they then
+  /// sway in unison). Off: every instance gets its own keys from its own simulated state.
+  bool shared_clips = false;
+  /// Levels of detail (tree/lod.h, docs/gltf.md "Levels of detail"): per tree two more mesh
+  /// nodes, `<mesh node>_LOD1` and `_LOD2`, skinned by the same skin and moved by the same
+  /// clip, listed by the full mesh node's MSFT_lod extension.
+  bool lod = false;
+  LodOptions lod_options;
+  /// Level 2's card texture for a tree (RGBA, rows top to bottom, as
+  /// render::bake_card_texture makes it; the library has no GL, so the caller bakes it).
+  /// Required with `lod` when a tree has leaves.
+  std::function<Image(const Tree& tree, const TreeLods& lods, const GltfTreeInput& in)> bake_cards;
+  /// Hook for an impostor atlas per species (the renderer's; docs/gltf.md): when set and it
+  /// returns a non-empty image, that image is embedded as `impostor <species>` and named in
+  /// the tree nodes' extras (`impostor_image`), beside the LODs. Not set: no atlas.
+  std::function<Image(const Tree& tree, const GltfTreeInput& in)> impostor_atlas;
 };
 
 /// Checks every option (throws InputError naming the option and the allowed range).
@@ -93,6 +114,10 @@ struct GltfTreeInput {
   /// This tree's joint cap; 0 = GltfExportOptions::max_joints. Trees sharing a `Tree*` must
   /// have the same cap (they share the mesh, hence the joint plan).
   size_t max_joints = 0;
+  /// With GltfExportOptions::lod: this tree's levels and card texture; null = made by the
+  /// writer (build_tree_lods, options.bake_cards).
+  const TreeLods* lods = nullptr;
+  const Image* card_texture = nullptr;
 };
 
 /// What was written.
@@ -105,6 +130,9 @@ struct GltfExportStats {
   size_t triangles = 0;
   size_t bytes = 0;           ///< file size (.glb) or .gltf + .bin
   std::string leaf_flutter;   ///< what was baked ("none" | "cluster" | "leaf")
+  /// With lod: triangles of levels 1 and 2 over all distinct meshes (`triangles` is level 0).
+  size_t lod_triangles[2] = {0, 0};
+  size_t shared_key_sets = 0;  ///< with shared_clips: instances that reuse another's keys
   /// With loop: the largest joint rotation (degrees) the seam correction spread over the
   /// clip, i.e. how far the simulation was from periodic (0 without loop).
   double loop_residual_deg = 0.0;

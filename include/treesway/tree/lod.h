@@ -41,7 +41,7 @@ struct LodOptions {
   /// Share of the full tree's triangles (bark + leaves) that levels 1 and 2 aim at.
   std::array<float, 2> triangle_ratio{0.40f, 0.20f};
   /// Tree height in pixels below which level 1 and level 2 are drawn (see lod_switch_distance).
-  std::array<float, 2> switch_height_px{360.0f, 160.0f};
+  std::array<float, 2> switch_height_px{280.0f, 120.0f};
   float fov_deg = 40.0f;        ///< vertical field of view the switching heights refer to
   int screen_height_px = 1080;  ///< screen rows the switching heights refer to
   /// A branch whose base diameter projects below this many pixels at the level's switching
@@ -54,7 +54,7 @@ struct LodOptions {
   /// the fewest (1, 2, 4, ...) whose cards fit the level's triangles left after the bark.
   int cluster_segments = 0;
   /// Level 2: card size over the extent of its cluster's leaves (>= 1 covers them all).
-  float card_scale = 1.0f;
+  float card_scale = 1.25f;
 };
 
 /// Checks the options (InputError naming the field and the allowed range).
@@ -70,6 +70,9 @@ struct LodLevel {
   /// subset of them (level 1) or the cluster cards (level 2: each card is a "leaf" of the
   /// card model, at the cluster's base, blade along the cluster, sized to it).
   Leaves leaves;
+  /// Per entry of `leaves`: the full tree's leaf it stands for (level 2: its cluster's first
+  /// member), e.g. to find the glTF joint that carries it.
+  std::vector<uint32_t> source_leaf;
   /// The leaf model for `leaves`: the species' leaf (levels 0, 1) or the card (level 2: two
   /// crossed quads, v = 0 at the cluster's base, v = 1 at its tip).
   Mesh leaf_model;

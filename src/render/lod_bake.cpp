@@ -1,0 +1,242 @@
+// Card textures of level 2 (render/lod_bake.h), through the public Renderer API only.
+#include "treesway/render/lod_bake.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "treesway/core/error.h"
+
+namespace treesway::render {
+namespace {
+
+/// Colour of partly covered pixels divided by their coverage (the resolve blended them with
+/// the transparent black background), then spread into empty pixels from covered neighbours
+/// (a few passes), so that texture filtering at the outline mixes in leaf colour, not black.
+void unpremultiply_and_bleed(Image& img) {
+  const int w = img.width, h = img.height;
+  std::vector<uint8_t> known(size_t(w) * size_t(h), 0);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      uint8_t* p = img.at(x, y);
+      if (p[3] == 0) continue;
+      for (int c = 0; c < 3; ++c) p[c] = uint8_t(std::min(255, int(std::lround(255.0 * p[c] / p[3]))));
+      known[size_t(y) * size_t(w) + size_t(x)] = 1;
+    }
+  for (int pass = 0; pass < 8; ++pass) {
+    std::vector<uint8_t> next = known;
+    for (int y = 0; y < h; ++y)
+      for (int x = 0; x < w; ++x) {
+        if (known[size_t(y) * size_t(w) + size_t(x)]) continue;
+        int sum[3] = {0, 0, 0}, n = 0;
+        for (int dy = -1; dy <= 1; ++dy)
+          for (int dx = -1; dx <= 1; ++dx) {
+            const int u = x + dx, v = y + dy;
+            if (u < 0 || v < 0 || u >= w || v >= h || !known[size_t(v) * size_t(w) + size_t(u)]) continue;
+            const uint8_t* q = img.at(u, v);
+            for (int c = 0; c < 3; ++c) sum[c] += q[c];
+            ++n;
+          }
+        if (n == 0) continue;
+        uint8_t* p = img.at(x, y);
+        for (int c = 0; c < 3; ++c) p[c] = uint8_t(sum[c] / n);
+        next[size_t(y) * size_t(w) + size_t(x)] = 1;
+      }
+    known.swap(next);
+  }
+}
+
+/// Mean colour of what is drawn (the resolve premultiplied it by coverage), 0..255.
+Vec3 mean_color(const Image& img) {
+  double sum[3] = {0.0, 0.0, 0.0}, alpha = 0.0;
+  for (size_t i = 0; i + 3 < img.pixels.size(); i += 4) {
+    for (int c = 0; c < 3; ++c) sum[c] += img.pixels[i + size_t(c)];
+    alpha += img.pixels[i + 3] / 255.0;
+  }
+  if (alpha <= 0.0) return Vec3(0.0f);
+  return Vec3(float(sum[0] / alpha), float(sum[1] / alpha), float(sum[2] / alpha));
+}
+
+/// `leaves` on the skeleton of `tree` drawn alone in the default light (no shadows, no haze
+/// to speak of) from two sides of the point `centre`, `extent` metres across; the mean colour.
+Vec3 draw_mean(const Skeleton& sk, const Leaves& leaves, const Mesh& model, const SpeciesLook& look, const Image* texture,
+               Vec3 centre, float extent) {
+  RendererOptions ro;
+  ro.width = ro.height = 96;
+  ro.shadow_map_size = 0;
+  if (texture) ro.leaf_texture = *texture;
+  Renderer r(ro);
+  Tree t;
+  t.skeleton = sk;
+  t.leaves = leaves;
+  Mesh bark;  // not drawn; one degenerate triangle so that the species has a bark buffer
+  bark.vertices.assign(3, MeshVertex{Vec3(0.0f), Vec3(0.0f, 0.0f, 1.0f), Vec2(0.0f), 0u, 1.0f});
+  bark.indices = {0, 1, 2};
+  r.add_tree(r.add_species(t, bark, model, look), Mat4(1.0f));
+  DrawOptions d;
+  d.bark = false;
+  d.ground = false;
+  d.sky = false;
+  d.shadows = false;
+  d.transparent = true;
+  Vec3 sum(0.0f);
+  const Vec3 dirs[2] = {glm::normalize(Vec3(0.0f, -1.0f, 0.35f)), glm::normalize(Vec3(1.0f, 0.0f, 0.35f))};
+  for (const Vec3& dir : dirs) {
+    Camera cam;
+    cam.target = centre;
+    cam.eye = centre + dir * (3.0f * extent);
+    cam.fov_deg = float(degrees(2.0 * std::atan(0.25)));
+    cam.near_m = 0.5f * extent;
+    cam.far_m = 6.0f * extent;
+    r.render(cam, d);
+    sum += mean_color(r.read_pixels_rgba());
+  }
+  return 0.5f * sum;
+}
+
+}  // namespace
+
+Image bake_card_texture(const Tree& tree, const TreeLods& lods, const SpeciesLook& look, const CardBakeOptions& options) {
+  require_range(options.height, 8, 4096, "card texture height");
+  const LodLevel& L = lods.levels[2];
+  TREESWAY_CHECK(L.cards, "level 2 has no cards");
+  if (lods.clusters.empty()) {  // a leafless tree: a fully transparent card
+    Image empty(8, 8, 4);
+    return empty;
+  }
+  const LodCluster& cl = lods.clusters[lods.template_cluster];
+  const Skeleton& sk = tree.skeleton;
+  const Leaves& lv = tree.leaves;
+
+  // The template's leaves in a tree of their own: one upright segment, the card's frame
+  // turned so that its +y (along) is world +z, its +x (across) world +x and its face normal
+  // world -y, toward a camera on -y.
+  const Quat to_world = glm::quat_cast(Mat3(Vec3(1.0f, 0.0f, 0.0f), Vec3(0.0f, 0.0f, 1.0f), Vec3(0.0f, -1.0f, 0.0f)));
+  const Quat card_inv = glm::conjugate(cl.rotation);
+  Tree bake;
+  bake.skeleton.resize(1);
+  bake.skeleton.parent[0] = -1;
+  bake.skeleton.branch[0] = 0;
+  bake.skeleton.base[0] = Vec3(0.0f);
+  bake.skeleton.rotation[0] = Quat(1.0f, 0.0f, 0.0f, 0.0f);
+  bake.skeleton.length[0] = std::max(cl.length, 1e-3f);
+  bake.skeleton.radius_base[0] = 1e-5f;
+  bake.skeleton.radius_tip[0] = 1e-5f;
+  Branch br;
+  br.first_segment = 0;
+  br.segment_count = 1;
+  br.terminal = true;
+  bake.skeleton.branches.push_back(br);
+  bake.leaves.resize(cl.leaves.size());
+  for (size_t k = 0; k < cl.leaves.size(); ++k) {
+    const uint32_t l = cl.leaves[k];
+    const auto s = size_t(lv.segment[l]);
+    const Vec3 stalk = sk.base[s] + sk.rotation[s] * lv.position[l];
+    bake.leaves.segment[k] = 0;
+    bake.leaves.position[k] = to_world * (card_inv * (stalk - cl.origin));
+    bake.leaves.rotation[k] = glm::normalize(to_world * card_inv * sk.rotation[s] * lv.rotation[l]);
+    bake.leaves.size[k] = lv.size[l];
+    bake.leaves.tint[k] = lv.tint[l];
+    bake.leaves.phase[k] = lv.phase[l];
+  }
+
+  const int h = options.height;
+  const int w = std::clamp(int(std::lround(float(h) * L.card_aspect / 4.0f)) * 4, 8, 4096);
+  RendererOptions ro;
+  ro.width = w;
+  ro.height = h;
+  ro.msaa_samples = options.msaa_samples;
+  ro.shadow_map_size = 0;
+  ro.texture_seed = options.texture_seed;
+  Renderer r(ro);
+  // Flat light: no sun (nor light through the blade, nor highlights), sky light 1 from every
+  // side, no haze: the pixels are the leaves' colour times the cluster's own occlusion.
+  Lighting& li = r.lighting();
+  li.sun_color = Vec3(0.0f);
+  li.sun_intensity = 0.0f;
+  li.sky_zenith = li.sky_horizon = Vec3(1.0f);
+  li.ground_color = Vec3(1.0f / 0.6f);  // the shader bounces 0.6 of the ground colour
+  li.ambient = 1.0f;
+  li.specular = 0.0f;
+  li.translucency = 0.0f;
+  li.fog_distance_m = 1e7f;
+  const Mesh bark = build_bark_mesh(bake.skeleton);
+  const Mesh model = build_leaf_model(std::clamp(look.leaf_aspect, 0.01f, 4.0f), look.crossed_leaves);
+  const size_t species = r.add_species(bake, bark, model, look);
+  r.add_tree(species, Mat4(1.0f));
+  // A near-orthographic view: 1 degree, from far enough that the card's height fills it.
+  Camera cam;
+  cam.fov_deg = 1.0f;
+  const float dist = 0.5f * cl.length / std::tan(0.5f * float(radians(1.0)));
+  cam.target = Vec3(0.0f, 0.0f, 0.5f * cl.length);
+  cam.eye = cam.target + Vec3(0.0f, -dist, 0.0f);
+  const float depth = std::max(cl.length, cl.width) + 1.0f;
+  cam.near_m = std::max(dist - depth, 1e-3f);
+  cam.far_m = dist + depth;
+  DrawOptions d;
+  d.bark = false;
+  d.ground = false;
+  d.sky = false;
+  d.shadows = false;
+  d.transparent = true;
+  r.render(cam, d);
+  Image img = r.read_pixels_rgba();
+  unpremultiply_and_bleed(img);
+
+  // The card lit as a card (two crossed quads) is not the cluster lit leaf by leaf: match
+  // the colour. The template cluster's own leaves and its card, both in their place in the
+  // tree and in the default light, from the front and from the side: the texture's colour
+  // is scaled per channel by leaves / card (within 0.5 .. 2).
+  const float extent = std::max(cl.length, cl.width);
+  const Vec3 centre = cl.origin + cl.rotation * Vec3(0.0f, 0.5f * cl.length, 0.0f);
+  Leaves members;
+  members.resize(cl.leaves.size());
+  double member_area = 0.0;
+  for (size_t k = 0; k < cl.leaves.size(); ++k) {
+    const uint32_t l = cl.leaves[k];
+    members.segment[k] = lv.segment[l];
+    members.position[k] = lv.position[l];
+    members.rotation[k] = lv.rotation[l];
+    members.size[k] = lv.size[l];
+    members.tint[k] = lv.tint[l];
+    members.phase[k] = lv.phase[l];
+    member_area += double(lv.size[l]) * double(lv.size[l]) * double(look.leaf_aspect) * (look.crossed_leaves ? 2.0 : 1.0);
+  }
+  Leaves card;
+  card.resize(1);
+  const size_t ci = lods.template_cluster;
+  card.segment[0] = L.leaves.segment[ci];
+  card.position[0] = L.leaves.position[ci];
+  card.rotation[0] = L.leaves.rotation[ci];
+  card.size[0] = L.leaves.size[ci];
+  card.tint[0] = L.leaves.tint[ci];
+  card.phase[0] = L.leaves.phase[ci];
+  SpeciesLook card_look = look;
+  card_look.crossed_leaves = true;
+  const double card_area = 2.0 * double(card.size[0]) * double(card.size[0]) * double(L.card_aspect);
+  card_look.leaf_aspect = std::clamp(float(double(L.card_aspect) * member_area / std::max(card_area, 1e-12)), 0.01f, 4.0f);
+  const Vec3 want = draw_mean(sk, members, build_leaf_model(std::clamp(look.leaf_aspect, 0.01f, 4.0f), look.crossed_leaves),
+                              look, nullptr, centre, extent);
+  const Vec3 got = draw_mean(sk, card, L.leaf_model, card_look, &img, centre, extent);
+  Vec3 gain(1.0f);
+  for (int c = 0; c < 3; ++c)
+    if (got[c] > 1.0f && want[c] > 1.0f) gain[c] = std::clamp(want[c] / got[c], 0.5f, 2.0f);
+  for (size_t i = 0; i + 3 < img.pixels.size(); i += 4)
+    for (int c = 0; c < 3; ++c)
+      img.pixels[i + size_t(c)] = uint8_t(std::min(255, int(std::lround(float(img.pixels[i + size_t(c)]) * gain[c]))));
+  return img;
+}
+
+SpeciesLook lod_look(const SpeciesLook& look, const TreeLods& lods, int level) {
+  require_range(level, 0, kLodLevels - 1, "LOD level");
+  SpeciesLook out = look;
+  const LodLevel& L = lods.levels[size_t(level)];
+  if (!L.cards) return out;
+  // CrownLight counts size^2 x aspect x leaf_card_fill(shape) (x 2 crossed) per leaf: scale
+  // the aspect so that the cards count the full leaves' area.
+  const double full = lods.levels[0].leaf_area_m2, cards = L.leaf_area_m2;
+  out.crossed_leaves = true;
+  out.leaf_aspect = cards > 0.0 ? std::clamp(float(double(L.card_aspect) * full / cards), 0.01f, 4.0f) : L.card_aspect;
+  return out;
+}
+
+}  // namespace treesway::render

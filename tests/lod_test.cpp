@@ -167,8 +167,9 @@ TEST(Lod, TriangleRatiosFollowEzTree) {
 
 TEST(Lod, BentPoseMovesLodLikeTheFullTree) {
   // In a curled pose (1.5 degrees per segment, the tips turn by tens of degrees) each LOD
-  // triangle's centre stays as near the full bark as it was at rest: the bark of a level is
-  // skinned like the full tree, so simplification does not tear or drift under motion.
+  // triangle's centre stays as near the full bark as it was at rest, to within a pixel at
+  // the level's switching distance: the bark of a level is skinned like the full tree,
+  // so simplification does not tear or drift under motion.
   for (const char* preset : {"oak", "spruce"}) {
     const Built& b = cached(preset);
     const Skeleton& sk = b.tree.skeleton;
@@ -208,7 +209,11 @@ TEST(Lod, BentPoseMovesLodLikeTheFullTree) {
         }
         worst = std::max(worst, g_bent.nearest(c_bent) - g_rest.nearest(c_rest));
       }
-      EXPECT_LT(worst, 0.05f) << preset << " level " << level << ": a triangle drifted from the bark";
+      // Within a pixel where the level is drawn (its switching distance and beyond): the
+      // error meshoptimizer was allowed at rest (LodOptions::max_bark_error_px).
+      const float pixel = tree_height(b.tree) / b.lods.options.switch_height_px[size_t(level - 1)];
+      EXPECT_LT(worst, b.lods.options.max_bark_error_px * pixel) << preset << " level " << level << ": a triangle drifted from the bark";
+      std::printf("%s level %d: worst drift %.3f m, a pixel %.3f m\n", preset, level, double(worst), double(pixel));
     }
     // Cards: each card's centre keeps its distance to its cluster's leaves (their stalks' centroid).
     const LodLevel& L2 = b.lods.levels[2];

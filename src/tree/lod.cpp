@@ -48,10 +48,10 @@ std::vector<uint8_t> dropped_branches(const Skeleton& sk, float r_min) {
   return drop;
 }
 
-/// The bark of one level: triangles touching a dropped branch removed, then simplified to
-/// `target_triangles` or `max_error_m`, whichever comes first.
-Mesh level_bark(const Skeleton& sk, const Mesh& full, float r_min, size_t target_triangles, float max_error_m,
-                float& error_m) {
+/// The bark of one level: triangles touching a dropped branch removed, then what is left
+/// simplified to `ratio` of its triangles or until the surface moves by `max_error_m`,
+/// whichever comes first.
+Mesh level_bark(const Skeleton& sk, const Mesh& full, float r_min, double ratio, float max_error_m, float& error_m) {
   const std::vector<uint8_t> drop = dropped_branches(sk, r_min);
   std::vector<uint32_t> kept;
   kept.reserve(full.indices.size());
@@ -67,6 +67,7 @@ Mesh level_bark(const Skeleton& sk, const Mesh& full, float r_min, size_t target
     if (ok) kept.insert(kept.end(), full.indices.begin() + std::ptrdiff_t(t), full.indices.begin() + std::ptrdiff_t(t + 3));
   }
   error_m = 0.0f;
+  const auto target_triangles = size_t(std::llround(ratio * double(kept.size() / 3)));
   if (kept.size() / 3 <= target_triangles || kept.empty()) return compact(full, kept);
 #if TREESWAY_HAVE_MESHOPTIMIZER
   const float* pos = &full.vertices[0].position.x;
@@ -281,13 +282,12 @@ TreeLods build_tree_lods(const Tree& tree, const Mesh& full_bark, const Mesh& le
   l0.leaves_represented = tree.leaves.count();
 
   // Level 2's bark first (its thin branches dropped, then simplified to a fifth of what is
-  // left, at most the error allowed); the cards take what is left of the level's budget: the
+  // left, within the error allowed); the cards take what is left of the level's budget: the
   // smallest clusters (fewest segments each) whose cards fit it.
   const float m_px2 = metres_per_pixel(height, 2, options);
   const auto target2 = size_t(std::llround(double(options.triangle_ratio[1]) * double(full_tris)));
   float bark2_error = 0.0f;
-  const auto bark2_target = size_t(std::llround(double(options.triangle_ratio[1]) * double(full_bark_tris)));
-  Mesh bark2 = level_bark(sk, full_bark, 0.5f * options.min_branch_px * m_px2, std::max<size_t>(bark2_target, 1),
+  Mesh bark2 = level_bark(sk, full_bark, 0.5f * options.min_branch_px * m_px2, double(options.triangle_ratio[1]),
                           options.max_bark_error_px * m_px2, bark2_error);
   const size_t card_budget = target2 > bark2.triangle_count() ? target2 - bark2.triangle_count() : 4;
   int per = options.cluster_segments;
@@ -305,9 +305,10 @@ TreeLods build_tree_lods(const Tree& tree, const Mesh& full_bark, const Mesh& le
     L.min_branch_radius_m = 0.5f * options.min_branch_px * m_px;
     const auto target = size_t(std::llround(double(options.triangle_ratio[size_t(level - 1)]) * double(full_tris)));
     if (level == 1) {
-      // Bark and leaves each to the ratio; the leaves then make up what the bark missed.
-      const auto bark_target = size_t(std::llround(double(options.triangle_ratio[0]) * double(full_bark_tris)));
-      L.bark = level_bark(sk, full_bark, L.min_branch_radius_m, bark_target, options.max_bark_error_px * m_px, L.bark_error_m);
+      // The bark as for level 2 (two fifths of what is left after dropping); the leaves
+      // take the rest of the level's triangles.
+      L.bark = level_bark(sk, full_bark, L.min_branch_radius_m, double(options.triangle_ratio[0]),
+                          options.max_bark_error_px * m_px, L.bark_error_m);
       L.bark_triangles = L.bark.triangle_count();
       const double leaf_budget = double(target) - double(L.bark_triangles);
       const double keep = full_leaf_tris == 0 ? 1.0 : std::clamp(leaf_budget / double(full_leaf_tris), 0.02, 1.0);

@@ -92,6 +92,43 @@ touch "$work/d/file"
 expect 1 "file" -- "$ts" export --preset birch --duration 0.2 -o "$work/d/file/x.gltf"
 only_files "$work/d" file
 
+# --- levels of detail: *_LOD1 / *_LOD2 mesh nodes on the same skin, listed by MSFT_lod, the
+# cards' texture baked by the renderer; validator clean when the npm validator is installed ---
+mkdir "$work/l"
+expect 0 "levels of detail: LOD1 [0-9]+ triangles, LOD2 [0-9]+ triangles" -- \
+  "$ts" export --preset birch --duration 0.3 --fps 10 --lod -o "$work/l/birch_lod.glb"
+only_files "$work/l" birch_lod.glb
+python3 - "$work/l/birch_lod.glb" <<'PY' || die "birch_lod.glb: LOD nodes"
+import json, struct, sys
+d = open(sys.argv[1], "rb").read()
+n = struct.unpack_from("<I", d, 12)[0]
+g = json.loads(d[20:20 + n])
+assert "MSFT_lod" in g["extensionsUsed"], g["extensionsUsed"]
+full = [i for i, x in enumerate(g["nodes"]) if x.get("name") == "tree0 birch mesh_LOD0"]
+assert len(full) == 1, "no tree0 birch mesh_LOD0"
+node = g["nodes"][full[0]]
+ids = node["extensions"]["MSFT_lod"]["ids"]
+assert [g["nodes"][i]["name"] for i in ids] == ["tree0 birch mesh_LOD1", "tree0 birch mesh_LOD2"]
+assert all(g["nodes"][i]["skin"] == node["skin"] for i in ids)
+assert len(node["extras"]["MSFT_screencoverage"]) == 3
+assert any(m["name"] == "leaf cards birch" for m in g["materials"])
+assert any(i.get("name") == "leaf cards birch" for i in g["images"])
+PY
+if command -v node > /dev/null 2>&1 && [ -d "$src/tools/gltf-check/node_modules/gltf-validator" ]; then
+  node "$src/tools/gltf-check/validate.mjs" "$work/l/birch_lod.glb" > "$work/l.log" 2>&1 ||
+    { cat "$work/l.log"; die "birch_lod.glb: the validator reports errors or warnings"; }
+fi
+# --shared-clips: accepted, and a two-instance scene shares one set of keys.
+cat > "$work/l/pair.toml" <<'TOML'
+[[tree]]
+preset = "birch"
+[[tree]]
+preset = "birch"
+position = [8.0, 0.0, 0.0]
+TOML
+expect 0 "shared clips: +1 trees play another tree's keys" -- \
+  "$ts" export --scene "$work/l/pair.toml" --duration 0.2 --fps 10 --max-joints 30 --shared-clips -o "$work/l/pair.glb"
+
 # Ctrl-C: exit 130, nothing left behind (the simulation is long enough to be interrupted).
 mkdir "$work/e"
 timeout --preserve-status -s INT 2 "$ts" export --preset spruce --duration 120 --fps 30 -o "$work/e/x.glb" > /dev/null 2>&1

@@ -46,7 +46,7 @@ struct LodOptions {
   int screen_height_px = 1080;  ///< screen rows the switching heights refer to
   /// A branch whose base diameter projects below this many pixels at the level's switching
   /// distance is dropped with everything growing from it (its leaves stay).
-  float min_branch_px = 1.0f;
+  float min_branch_px = 0.5f;
   /// Largest surface error meshoptimizer may make on the bark, in pixels at the switching
   /// distance (it stops at whichever comes first: this error or the triangle target).
   float max_bark_error_px = 1.0f;

@@ -1,7 +1,7 @@
 # Imports a treesway glTF export in Blender (headless) with Blender's own glTF importer and
 # checks what an artist gets: armatures whose bone count matches the file's joints, meshes
 # bound to them, and an action carrying the sway.
-#   blender -b --python-exit-code 1 --python blender_import.py -- FILE.glb [--trees N]
+#   blender -b --python-exit-code 1 --python blender_import.py -- FILE.glb [--trees N] [--lod]
 # Debian's Blender 3.4 glTF add-on needs numpy (python3-numpy); with Debian's numpy 1.24 it
 # still uses the removed alias numpy.bool, so that is restored before the add-on loads.
 import json
@@ -62,6 +62,14 @@ for m in meshes:
         failures.append("mesh %s is not bound to an armature" % m.name)
     if len(m.vertex_groups) == 0:
         failures.append("mesh %s has no vertex groups (skin weights)" % m.name)
+if "--lod" in argv:
+    # export --lod: Blender imports every mesh node, the levels outside the scene too; each
+    # tree's three levels are bound to its armature (checked above for every mesh).
+    for level in range(3):
+        n = sum(1 for m in meshes if m.name.endswith(" mesh_LOD%d" % level))
+        print("  level %d: %d meshes" % (level, n))
+        if n != len(armatures):
+            failures.append("%d meshes of level %d for %d armatures" % (n, level, len(armatures)))
 if not actions:
     failures.append("no action")
 else:

@@ -6,15 +6,18 @@
 // `level.leaf_model` as the leaves).
 //
 //   level 0  the full tree (build_bark_mesh + every leaf)
-//   level 1  ~40 % of the full triangles: branches thinner than about a pixel at the level's
-//            switching distance dropped, the bark simplified (meshoptimizer), a share of the
-//            leaves kept and grown so that the leaf area stays the same
-//   level 2  ~20 %: more branches dropped, the bark simplified further, and the leaves of
-//            each cluster (a run of leaf-bearing segments of one branch) replaced by one
-//            card of crossed quads skinned to the cluster's middle segment, textured with
-//            an image of a cluster's full-detail leaves (baked by the renderer:
-//            render/lod_bake.h)
-// The ratios are ez-tree v2's (LOD1 40 %, LOD2 20 % of the triangles).
+//   level 1  40 % of the full triangles: branches thinner than half a pixel at the level's
+//            switching distance dropped, the rest of the bark simplified by meshoptimizer
+//            to 40 % (or 1 px of error), a share of the leaves kept and grown so that the
+//            leaf area stays the same (the leaves take what the bark leaves of the 40 %)
+//   level 2  at most 20 % (3-11 % for the presets): more branches dropped, the bark
+//            simplified to 20 %, and the leaves of each cluster (a run of leaf-bearing
+//            segments of one branch; one segment each unless that would pass the budget)
+//            replaced by one card of crossed quads skinned to the cluster's middle segment,
+//            textured with an image of a cluster's full-detail leaves (baked by the
+//            renderer: render/lod_bake.h)
+// The ratios are ez-tree v2's (LOD1 40 %, LOD2 20 % of the triangles), the same for every
+// species: the leaves dominate every preset's triangles, so one rule fits all of them.
 //
 // Switching: a level is used where the tree's height projects to fewer than
 // `LodOptions::switch_height_px[level - 1]` pixels on a screen of `screen_height_px` rows and
@@ -38,7 +41,8 @@ namespace treesway {
 constexpr int kLodLevels = 3;
 
 struct LodOptions {
-  /// Share of the full tree's triangles (bark + leaves) that levels 1 and 2 aim at.
+  /// Share of the full tree's triangles (bark + leaves) that levels 1 and 2 aim at (level 2:
+  /// at most; its cards are one per leaf-bearing segment at the finest).
   std::array<float, 2> triangle_ratio{0.40f, 0.20f};
   /// Tree height in pixels below which level 1 and level 2 are drawn (see lod_switch_distance).
   std::array<float, 2> switch_height_px{280.0f, 120.0f};
@@ -48,7 +52,8 @@ struct LodOptions {
   /// distance is dropped with everything growing from it (its leaves stay).
   float min_branch_px = 0.5f;
   /// Largest surface error meshoptimizer may make on the bark, in pixels at the switching
-  /// distance (it stops at whichever comes first: this error or the triangle target).
+  /// distance (it stops at whichever comes first: this error or triangle_ratio of the bark
+  /// left after dropping the thin branches).
   float max_bark_error_px = 1.0f;
   /// Level 2: segments of one branch gathered into one leaf cluster (one card), 1..64; 0 =
   /// the fewest (1, 2, 4, ...) whose cards fit the level's triangles left after the bark.

@@ -31,8 +31,8 @@ RegisterCommand reg(12, [](CLI::App& root) {
     print_tree_stats(stdout, args->src.label(&params), args->src.seed, tree_stats(tree, params.leaves.crossed));
     int maps = 0;
     for (int k = 0; k < params.ifs.depth; ++k) maps = std::max(maps, ifs::maps_at_level(params.ifs, k));
-    const FoliageStats fs = foliage_stats(tree, params.leaves.aspect);
-    std::printf("leaf area:       %.1f m^2 (one-sided)\n", fs.leaf_area_m2);
+    const FoliageStats fs = foliage_stats(tree, params);
+    std::printf("leaf area:       %.1f m^2 (one-sided, the blades' outlines)\n", fs.leaf_area_m2);
     std::printf("crown projected: %.1f m^2 (convex hull of the leaves seen from above)\n", fs.crown_projected_area_m2);
     std::printf("crown LAI:       %.2f (leaf area / crown projected area)\n", fs.crown_lai);
     std::printf("IFS:             %s, depth %d, up to %d maps per branch, factor c = %.3f\n",

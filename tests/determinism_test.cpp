@@ -63,7 +63,7 @@ uint64_t pose_hash(SwayIsa kernels, int threads) {
   return h.h;
 }
 
-constexpr uint64_t kPinned = 0xa9cba12dc72db12aull;
+constexpr uint64_t kPinned = 0xf9a234bb020fce90ull;
 
 class Determinism : public ::testing::TestWithParam<SwayIsa> {};
 

@@ -2,6 +2,7 @@
 // TREESWAY_TEXTURE_DUMP=<dir> also writes every texture there as PNG, to look at them.
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 
@@ -55,7 +56,8 @@ TEST(Textures, LeafOutlinesCoverWhatTheCrownModelAssumes) {
     dump(t.albedo, std::string("leaf_") + to_string(shape));
     dump(t.normal, std::string("leaf_") + to_string(shape) + "_normal");
     const double c = coverage(t.albedo);
-    EXPECT_NEAR(c, leaf_card_fill(shape), 0.08) << to_string(shape);
+    std::printf("[texture] %-12s covers %.3f of its card (leaf_card_fill %.3f)\n", to_string(shape), c, leaf_card_fill(shape));
+    EXPECT_NEAR(c, leaf_card_fill(shape), 0.02) << to_string(shape);
     // Transparent all round the card's border except where the stalk or the shoot leaves it.
     const Image& a = t.albedo;
     for (int x = 0; x < a.width; ++x) EXPECT_EQ(a.at(x, 0)[3], 0) << to_string(shape) << ": the tip row, x " << x;

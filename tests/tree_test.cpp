@@ -423,8 +423,9 @@ TEST(TreeParamsFromCode, AreValidated) {
 }
 
 // Leaf area, crown projection and crown LAI of every preset in the ranges of real trees
-// (docs/tree-format.md "Foliage of the presets", with their sources): broadleaves a crown LAI
-// of 3 to 6; conifers, whose cards are needle-shoot silhouettes, 4 to 10.
+// (docs/tree-format.md "Foliage of the presets", with their sources), counting each blade's
+// real outline: broadleaves a crown LAI of 3 to 6; conifers, whose cards are needle-shoot
+// silhouettes, a silhouette LAI of 2.5 to 8.
 TEST(Stats, PresetFoliageInItsDocumentedRange) {
   struct Expect {
     const char* name;
@@ -432,11 +433,11 @@ TEST(Stats, PresetFoliageInItsDocumentedRange) {
   };
   const Expect expect[] = {
       {"oak", 500, 1500, 3, 6},   {"maple", 500, 1500, 3, 6},     {"birch", 150, 600, 3, 6},
-      {"willow", 150, 600, 3, 6}, {"spruce", 200, 800, 4, 10},    {"pine", 200, 800, 4, 10},
+      {"willow", 150, 600, 3, 6}, {"spruce", 150, 800, 2.5, 8},   {"pine", 150, 800, 2.5, 8},
   };
   for (const Expect& e : expect) {
     const TreeParams p = load_preset(e.name);
-    const FoliageStats f = foliage_stats(generate_tree(p, 1), p.leaves.aspect);
+    const FoliageStats f = foliage_stats(generate_tree(p, 1), p);
     std::printf("[tree] %-7s leaf area %.0f m^2, crown projection %.0f m^2, crown LAI %.2f\n", e.name, f.leaf_area_m2,
                 f.crown_projected_area_m2, f.crown_lai);
     EXPECT_GE(f.leaf_area_m2, e.area_lo) << e.name;
@@ -468,8 +469,8 @@ TEST(Stats, FoliageAreaAndConvexHullOfASquare) {
     t.leaves.tint[i] = 0.0f;
     t.leaves.phase[i] = 0.0f;
   }
-  const FoliageStats f = foliage_stats(t, 0.5f);
-  EXPECT_NEAR(f.leaf_area_m2, 4.0 * 0.25 * kPi * 0.5 * 0.01, 1e-9);
+  const FoliageStats f = foliage_stats(t, 0.5f, 0.4f);
+  EXPECT_NEAR(f.leaf_area_m2, 4.0 * 0.4 * 0.5 * 0.01, 1e-7);  // the outline's share of each 10 x 5 cm card
   EXPECT_NEAR(f.crown_projected_area_m2, 4.0, 1e-5);
   EXPECT_NEAR(f.crown_lai, f.leaf_area_m2 / 4.0, 1e-9);
 }

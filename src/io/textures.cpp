@@ -152,7 +152,14 @@ class LeafShapeFn {
     const float half = 0.5f * aspect - 0.004f;  // the widest the card allows
     switch (shape_) {
       case LeafShape::lobed: stalk_ = 0.05f; width_ = std::min(half, 0.34f); break;
-      case LeafShape::palmate: stalk_ = 0.30f; width_ = std::min(half, 0.5f); junction_ = 0.955f - std::min(width_, 0.40f); break;
+      case LeafShape::palmate:
+        // The blade's radius (the middle lobe's length) and where the stalk meets it: the
+        // blade takes the upper three quarters of the card, the stalk's visible part the rest.
+        width_ = std::min(half, 0.5f);
+        radius_ = std::min(width_, 0.46f);
+        junction_ = 0.95f - radius_;
+        stalk_ = junction_ - 0.2f * radius_;
+        break;
       case LeafShape::lanceolate: stalk_ = 0.04f; width_ = std::min(half, 0.09f); break;
       case LeafShape::needles:
       case LeafShape::long_needles: stalk_ = 0.0f; width_ = half; build_needles(); break;
@@ -256,26 +263,28 @@ class LeafShapeFn {
   }
 
   void palmate(float x, float y, LeafSample& s) const {
-    // Five pointed lobes around the stalk's top: the middle one up, two at +-55 degrees, two
-    // smaller at +-118 degrees; secondary teeth on every lobe; palmate veins along the lobes.
-    const float radius = std::min(width_, 0.40f);
-    const Vec2 j(0.0f, 0.955f - radius);
+    // Norway maple: five broad, pointed lobes around the stalk's top, the middle one up, two
+    // at +-58 degrees, two smaller at +-120 degrees, between shallow rounded sinuses; a few
+    // long-pointed teeth on every lobe; palmate veins along the lobes. The base between the
+    // lower lobes is nearly straight (truncate), so the blade fills its card well.
+    const float radius = radius_;
+    const Vec2 j(0.0f, junction_);
     const Vec2 d(x, y - j.y);
     const float r = glm::length(d);
     const float theta = std::atan2(d.y, d.x);
-    const float dirs[5] = {0.5f * kPiF, 0.5f * kPiF + 0.96f, 0.5f * kPiF - 0.96f, 0.5f * kPiF + 2.06f, 0.5f * kPiF - 2.06f};
-    const float lens[5] = {1.0f, 0.92f, 0.92f, 0.58f, 0.58f};
+    const float dirs[5] = {0.5f * kPiF, 0.5f * kPiF + 1.01f, 0.5f * kPiF - 1.01f, 0.5f * kPiF + 2.09f, 0.5f * kPiF - 2.09f};
+    const float lens[5] = {1.0f, 0.97f, 0.97f, 0.66f, 0.66f};
     if (r > 1.15f * radius + 0.03f) {  // beyond every lobe and tooth
       s.dist = 1.15f * radius - r;
       return;
     }
-    float edge = 0.36f * radius;  // the sinuses' depth
+    float edge = 0.56f * radius;  // the sinuses' depth
     float vein = 0.0f, secondary = 0.0f;
     for (int k = 0; k < 5; ++k) {
       float a = theta - dirs[k];
       a = std::atan2(std::sin(a), std::cos(a));
-      const float width = 0.78f;
-      const float lobe = lens[k] * radius * std::pow(std::max(0.0f, 1.0f - std::abs(a) / width), 0.8f);
+      const float width = 0.95f;
+      const float lobe = lens[k] * radius * std::pow(std::max(0.0f, 1.0f - std::abs(a) / width), 0.6f);
       // Teeth: two pairs along each lobe's flanks.
       const float tooth = 0.09f * lens[k] * radius * tri(std::abs(a) / width * 2.5f + 0.5f) * smoothstep(0.9f, 0.4f, std::abs(a) / width);
       edge = std::max(edge, lobe + tooth);
@@ -304,7 +313,7 @@ class LeafShapeFn {
 
   void build_needles() {
     const bool pine = shape_ == LeafShape::long_needles;
-    const int count = pine ? 46 : 120;
+    const int count = pine ? 72 : 240;
     for (int k = 0; k < count; ++k) {
       const float r0 = hash01(seed_, k, 1), r1 = hash01(seed_, k, 2), r2 = hash01(seed_, k, 3);
       float y0 = pine ? 0.18f + 0.72f * std::sqrt((static_cast<float>(k) + r0) / static_cast<float>(count))
@@ -320,7 +329,7 @@ class LeafShapeFn {
         const float sx = side * std::sin(a), sy = std::cos(a);
         Vec2 b(x_clamp(sx * len), y0 + sy * len);
         if (b.y > 0.995f) b = Vec2(b.x * (0.995f - y0) / (b.y - y0), 0.995f);
-        needles_.push_back({Vec2(0.0f, y0), b, pine ? 0.0042f : 0.0055f});
+        needles_.push_back({Vec2(0.0f, y0), b, pine ? 0.0065f : 0.0055f});
       }
     }
   }
@@ -365,7 +374,7 @@ class LeafShapeFn {
   LeafShape shape_;
   float aspect_;
   uint64_t seed_;
-  float stalk_ = 0.1f, width_ = 0.3f, junction_ = 0.0f;
+  float stalk_ = 0.1f, width_ = 0.3f, junction_ = 0.0f, radius_ = 0.4f;
   std::vector<Needle> needles_;
 };
 

@@ -68,17 +68,18 @@ BarkPattern resolve_bark_pattern(BarkPattern bark, const std::string& name) {
 }
 
 float leaf_card_fill(LeafShape shape) {
-  // Measured from the textures' alpha (tests/texture_test.cpp checks these within 0.08).
+  // Measured from the textures' alpha at the presets' card aspects (tests/texture_test.cpp
+  // checks these within 0.02): the leaf area of foliage_stats and the crown light use them.
   switch (shape) {
-    case LeafShape::lobed: return 0.50f;
-    case LeafShape::palmate: return 0.19f;
-    case LeafShape::lanceolate: return 0.62f;
-    case LeafShape::needles: return 0.28f;
-    case LeafShape::long_needles: return 0.30f;
+    case LeafShape::lobed: return 0.49f;
+    case LeafShape::palmate: return 0.36f;
+    case LeafShape::lanceolate: return 0.565f;
+    case LeafShape::needles: return 0.39f;
+    case LeafShape::long_needles: return 0.35f;
     case LeafShape::automatic:
     case LeafShape::ovate: break;
   }
-  return 0.55f;
+  return 0.475f;
 }
 
 namespace {

@@ -65,7 +65,12 @@ TreeStats tree_stats(const Tree& tree, bool crossed_leaves, const BarkMeshOption
   return st;
 }
 
-FoliageStats foliage_stats(const Tree& tree, float leaf_aspect) {
+FoliageStats foliage_stats(const Tree& tree, const TreeParams& params) {
+  const LeafShape shape = resolve_leaf_shape(params.leaves.shape, params.name, params.leaves.crossed);
+  return foliage_stats(tree, params.leaves.aspect, leaf_card_fill(shape));
+}
+
+FoliageStats foliage_stats(const Tree& tree, float leaf_aspect, float card_fill) {
   const Skeleton& sk = tree.skeleton;
   const Leaves& lv = tree.leaves;
   FoliageStats f;
@@ -73,7 +78,7 @@ FoliageStats foliage_stats(const Tree& tree, float leaf_aspect) {
   pts.reserve(2 * lv.count());
   for (size_t i = 0; i < lv.count(); ++i) {
     const double size = lv.size[i];
-    f.leaf_area_m2 += 0.25 * kPi * double(leaf_aspect) * size * size;
+    f.leaf_area_m2 += double(card_fill) * double(leaf_aspect) * size * size;
     const auto s = size_t(lv.segment[i]);
     const Vec3 stalk = sk.base[s] + sk.rotation[s] * lv.position[i];
     const Vec3 tip = stalk + sk.rotation[s] * (lv.rotation[i] * Vec3(0.0f, lv.size[i], 0.0f));

@@ -83,17 +83,16 @@ TEST(CrownFill, TransparentBackgroundLeavesOnlyTheTreeCovered) {
 }
 
 // The targets: oak and maple >= 0.80, birch and willow >= 0.70, spruce and pine
-// >= 0.85. With the species leaf outlines (a palmate maple leaf covers 0.19 of its card, a
-// needle shoot 0.28) and the camera that frames the whole box, the oak (0.72), maple (0.49),
-// spruce (0.81) and pine (0.74) do not reach theirs yet (docs/rendering.md "Crown fill"):
-// their floors here are what they reach now, so they cannot fall back.
+// >= 0.85, with leaves of the species' real sizes (docs/rendering.md "Crown fill"). Every
+// preset meets its target (seed 1: oak 0.83, maple 0.82, birch 0.79, willow 0.85, spruce
+// 0.86, pine 0.86), so the floor is the target.
 TEST(PresetCrownFill, EveryPresetAtOrAboveItsFloor) {
   struct Floor {
     const char* name;
     double floor, target;
   };
-  const Floor floors[] = {{"oak", 0.70, 0.80},    {"maple", 0.47, 0.80}, {"birch", 0.70, 0.70},
-                          {"willow", 0.70, 0.70}, {"spruce", 0.79, 0.85}, {"pine", 0.72, 0.85}};
+  const Floor floors[] = {{"oak", 0.80, 0.80},    {"maple", 0.80, 0.80}, {"birch", 0.70, 0.70},
+                          {"willow", 0.70, 0.70}, {"spruce", 0.85, 0.85}, {"pine", 0.85, 0.85}};
   context().make_current();
   for (const Floor& f : floors) {
     Scene scene(scene_from_preset(f.name, 1));

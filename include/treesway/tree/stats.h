@@ -5,6 +5,7 @@
 
 #include "treesway/tree/mesh.h"
 #include "treesway/tree/skeleton.h"
+#include "treesway/tree/tree_params.h"
 
 namespace treesway {
 
@@ -26,8 +27,9 @@ float trunk_diameter_at(const Skeleton& skeleton, float height);
 
 /// The foliage in the figures ecologists use (docs/tree-format.md "Foliage of the presets").
 struct FoliageStats {
-  /// One-sided leaf area, m^2: each blade taken as the ellipse inscribed in its card,
-  /// pi / 4 * aspect * size^2 (a conifer's card: the silhouette of its needle shoot).
+  /// One-sided leaf area, m^2: each blade's real outline, the share of its card the species'
+  /// outline covers (leaf_card_fill) times the card, card_fill * aspect * size^2 (a
+  /// conifer's card: the silhouette of its needle shoot, needles and twig).
   double leaf_area_m2 = 0.0;
   /// Crown projection area, m^2: the convex hull of all leaves (stalks and blade tips)
   /// seen from above, the crown projection of forest mensuration.
@@ -36,9 +38,12 @@ struct FoliageStats {
   double crown_lai = 0.0;
 };
 
-/// Foliage figures of `tree`, whose leaves have blade width / length `leaf_aspect`
-/// (TreeParams::leaves.aspect).
-FoliageStats foliage_stats(const Tree& tree, float leaf_aspect);
+/// Foliage figures of `tree`, whose leaf cards have width / length `leaf_aspect`
+/// (TreeParams::leaves.aspect) and whose blade outline covers `card_fill` of its card
+/// (leaf_card_fill of the species' leaf shape, in (0, 1]).
+FoliageStats foliage_stats(const Tree& tree, float leaf_aspect, float card_fill);
+/// The same for a tree grown from `params`: its aspect and its resolved leaf shape's fill.
+FoliageStats foliage_stats(const Tree& tree, const TreeParams& params);
 
 /// Figures for `tree` with the default mesh options (the crossed flag picks the leaf model).
 TreeStats tree_stats(const Tree& tree, bool crossed_leaves, const BarkMeshOptions& bark = {});

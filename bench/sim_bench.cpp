@@ -76,6 +76,25 @@ void scene_bench(benchmark::State& state, SolverKind solver) {
   state.counters["memory_bytes_per_segment"] = double(s.memory_bytes()) / double(segs);
 }
 
+// One full-crown oak (the preset, seed 1: ~8.8k segments, ~314k leaves) in the default wind
+// at Beaufort 5, the real Scene path at 60 steps per simulated second; arg 0: threads, arg 1:
+// leaf flutter on (1) or off (0). Issue 11's target: >= 60 steps/s on one core with flutter.
+void BM_OakFullCrown(benchmark::State& state) {
+  const int threads = int(state.range(0));
+  SceneDesc desc = scene_from_preset("oak", 1);
+  desc.wind.mean_speed = 9.4;  // Beaufort 5 (8.0-10.7 m/s)
+  desc.sim.leaf_dynamics = state.range(1) != 0;
+  Scene s(desc);
+  const double dt = 1.0 / 60.0;
+  s.step(dt, threads);
+  for (auto _ : state) s.step(dt, threads);
+  state.counters["segments"] = double(s.tree(0).skeleton.size());
+  state.counters["leaves"] = double(s.tree(0).leaves.count());
+  state.counters["steps_per_s"] = benchmark::Counter(1.0, benchmark::Counter::kIsIterationInvariantRate);
+  state.SetLabel(std::string(sway_kernel_isa(desc.sim.kernels)) + (desc.sim.leaf_dynamics ? " +leaves" : " no leaves"));
+}
+BENCHMARK(BM_OakFullCrown)->ArgsProduct({{1, 2}, {0, 1}})->Unit(benchmark::kMillisecond)->UseRealTime();
+
 void BM_Forest200_Beam(benchmark::State& state) { scene_bench(state, SolverKind::Beam); }
 void BM_Forest200_Paper(benchmark::State& state) { scene_bench(state, SolverKind::Paper); }
 BENCHMARK(BM_Forest200_Beam)->ArgsProduct({{1, 2}, {0, 1}})->Unit(benchmark::kMillisecond)->UseRealTime();

@@ -456,9 +456,14 @@ Mesh build_leaf_mesh(const Tree& tree, const Mesh& leaf_model, std::vector<uint3
   const Leaves& lv = tree.leaves;
   const size_t nl = lv.count(), mv = leaf_model.vertices.size(), mi = leaf_model.indices.size();
   Mesh m;
-  m.vertices.resize(nl * mv);
-  m.indices.resize(nl * mi);
-  if (leaf_of_vertex) leaf_of_vertex->resize(nl * mv);
+  // Reserved and appended, not resized: one pass over the memory (a full crown's leaf mesh is
+  // tens of MB; value-initialising it first doubled the memory traffic).
+  m.vertices.reserve(nl * mv);
+  m.indices.reserve(nl * mi);
+  if (leaf_of_vertex) {
+    leaf_of_vertex->clear();
+    leaf_of_vertex->reserve(nl * mv);
+  }
   for (size_t i = 0; i < nl; ++i) {
     const auto s = size_t(lv.segment[i]);
     TREESWAY_CHECK(s < sk.size(), "leaf " + std::to_string(i) + " on segment " + std::to_string(s));
@@ -466,18 +471,21 @@ Mesh build_leaf_mesh(const Tree& tree, const Mesh& leaf_model, std::vector<uint3
     const Quat q = sk.rotation[s] * lv.rotation[i];
     const Vec3 origin = sk.base[s] + sk.rotation[s] * lv.position[i];
     const float size = lv.size[i];
+    // A card's vertices share their normal: rotate it once per card face.
+    Vec3 last_src(0.0f), last_normal(0.0f);
+    bool have_normal = false;
     for (size_t k = 0; k < mv; ++k) {
       const MeshVertex& src = leaf_model.vertices[k];
-      MeshVertex& dst = m.vertices[i * mv + k];
-      dst.position = origin + q * (src.position * size);
-      dst.normal = glm::normalize(q * src.normal);
-      dst.uv = src.uv;
-      dst.segment = static_cast<uint32_t>(s);
-      dst.weight = 1.0f;
-      if (leaf_of_vertex) (*leaf_of_vertex)[i * mv + k] = static_cast<uint32_t>(i);
+      if (!have_normal || src.normal != last_src) {
+        last_src = src.normal;
+        last_normal = glm::normalize(q * src.normal);
+        have_normal = true;
+      }
+      m.vertices.push_back({origin + q * (src.position * size), last_normal, src.uv, static_cast<uint32_t>(s), 1.0f});
+      if (leaf_of_vertex) leaf_of_vertex->push_back(static_cast<uint32_t>(i));
     }
     const auto base = static_cast<uint32_t>(i * mv);
-    for (size_t k = 0; k < mi; ++k) m.indices[i * mi + k] = base + leaf_model.indices[k];
+    for (size_t k = 0; k < mi; ++k) m.indices.push_back(base + leaf_model.indices[k]);
   }
   return m;
 }

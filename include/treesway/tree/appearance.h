@@ -19,7 +19,7 @@ enum class LeafShape : uint8_t {
   automatic,     ///< from the species name (oak: lobed, maple: palmate, ...), else ovate / needles
   ovate,         ///< birch: ovate to deltoid, acuminate tip, doubly serrate margin, pinnate veins
   lobed,         ///< oak: obovate with 4-6 rounded lobes a side, auriculate base, short stalk
-  palmate,       ///< maple: five pointed lobes, palmate veins from the stalk, long stalk
+  palmate,       ///< maple: five broad pointed lobes, shallow sinuses, palmate veins, a short stalk
   lanceolate,    ///< willow: narrow, long-pointed, finely serrate
   needles,       ///< spruce: a shoot densely set with short needles on all sides
   long_needles,  ///< pine: a shoot with long needles in bundles, crowded toward its tip

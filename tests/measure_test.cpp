@@ -37,7 +37,8 @@ TEST(TopSegment, IsTheCrownTopNotTheTrunkShoot) {
 
 TEST(BendMeter, MatchesSegmentBendAndRepeatsAtAnyThreadCount) {
   SceneDesc d = scene_from_preset("oak", 1);
-  apply_beaufort(d.wind, 11);  // a storm: many segments at the bend limit
+  apply_beaufort(d.wind, 11);  // a storm and a low bend limit: many segments at the limit
+  d.sim.max_bend_deg = 8.0;    // (the full-crown oak's twigs, thickened by the pipe model, stay below 25)
   Scene scene(d);
   for (int k = 0; k < 30; ++k) scene.step(1.0 / 30.0, 2);
   const Skeleton& s = scene.tree(0).skeleton;

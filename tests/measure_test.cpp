@@ -78,6 +78,7 @@ TEST(BendMeter, MatchesSegmentBendAndRepeatsAtAnyThreadCount) {
 TEST(SceneBendStats, SolverFiguresMatchTheMeter) {
   SceneDesc d = scene_from_preset("oak", 1);
   apply_beaufort(d.wind, 11);
+  d.sim.max_bend_deg = 8.0;  // a low limit, so that many segments are held at it
   const double limit = radians(d.sim.max_bend_deg);
   BendStats first;
   bool have_first = false;

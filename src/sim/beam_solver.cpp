@@ -19,6 +19,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
 
 #include "treesway/core/det_math.h"
 #include "treesway/core/error.h"
@@ -373,6 +374,123 @@ BeamModel::BeamModel(const Tree& tree, const WoodParams& wood, const SimParams& 
     }
   }
   build_lane_groups(sk, segs);
+  build_lod(sk, segs);
+}
+
+void BeamModel::build_lod(const Skeleton& sk, const std::vector<BeamSegment>& segs) {
+  // Sway LOD (docs/physics.md "Sway LOD"). The segments level by level (parents first), for
+  // posing dropped levels rigidly, and per cut (the first `c` levels simulated) the load
+  // proxies of the subtrees hanging on the last simulated level.
+  const size_t nb = branches_.size();
+  const int levels = level_count();
+  std::vector<int32_t> depth(nb, 0);
+  for (size_t b = 1; b < nb; ++b) depth[b] = depth[size_t(branches_[b].parent_branch)] + 1;
+  level_segments_.assign(size_t(levels) + 1, 0);
+  rigid_.clear();
+  rigid_.reserve(segs.size());
+  for (int lv = 0; lv < levels; ++lv) {
+    for (size_t b = 0; b < nb; ++b) {
+      if (depth[b] != lv) continue;
+      const BeamBranch& br = branches_[b];
+      for (int32_t k = 0; k < br.count; ++k) {
+        const int32_t i = br.first + k;
+        RigidSegment r;
+        r.rel = segs[size_t(i)].rel;
+        r.off = segs[size_t(i)].off;
+        r.seg = i;
+        r.pred = k == 0 ? br.parent_segment : i - 1;
+        rigid_.push_back(r);
+      }
+    }
+    level_segments_[size_t(lv) + 1] = rigid_.size();
+  }
+
+  // Per segment: how its drag compares with drag on the whole wind, for horizontal wind from
+  // any direction (the rigid subtree's drag is evaluated on the whole wind, F = |w| G w, not
+  // per segment on the wind across its own axis): g = E|P u|^3 / E|P u|^2 over 32 directions
+  // u, P = I - a a^T; and the expected drag E|P u|^2 (the centroid's weight).
+  const size_t n = segs.size();
+  std::vector<float> g(n), e2(n);
+  for (size_t i = 0; i < n; ++i) {
+    const Vec3 a = sk.axis(i);
+    double s2 = 0.0, s3 = 0.0;
+    for (int m = 0; m < 32; ++m) {
+      const double th = 2.0 * kPi * m / 32.0, ua = std::cos(th) * a.x + std::sin(th) * a.y;
+      const double p2 = std::max(0.0, 1.0 - ua * ua);
+      s2 += p2, s3 += p2 * std::sqrt(p2);
+    }
+    g[i] = s2 > 0.0 ? float(s3 / s2) : 1.0f;
+    e2[i] = float(s2 / 32.0);
+  }
+  proxies_.assign(size_t(levels), {});
+  std::vector<int32_t> root(nb, -1);  // each branch's ancestor at depth c (or itself)
+  for (int c = 1; c < levels; ++c) {
+    for (size_t b = 0; b < nb; ++b)
+      root[b] = depth[b] < c ? -1 : depth[b] == c ? int32_t(b) : root[size_t(branches_[b].parent_branch)];
+    // One proxy per run of parent segments: a simulated parent branch's segments in up to 8
+    // (trunk) or 2 (other branches) runs, each proxy carrying every dropped subtree attached
+    // along its run.
+    struct Acc {
+      double w = 0.0, wi = 0.0, phi[2] = {0.0, 0.0};
+      glm::dvec3 x{0.0};
+      std::vector<int32_t> members;  // segments, in index order
+    };
+    std::map<std::pair<int32_t, int32_t>, Acc> runs;  // (parent branch, run) -> accumulator
+    auto run_of = [&](int32_t root_b) {
+      const BeamBranch& rb = branches_[size_t(root_b)];
+      const BeamBranch& pb = branches_[size_t(rb.parent_branch)];
+      const int32_t nrun = depth[size_t(rb.parent_branch)] == 0 ? 8 : 2;
+      const int32_t len = (pb.count + nrun - 1) / nrun;
+      return std::make_pair(rb.parent_branch, (rb.parent_segment - pb.first) / len);
+    };
+    for (size_t b = 0; b < nb; ++b) {
+      if (root[b] < 0) continue;
+      const BeamBranch& rb = branches_[size_t(root[b])];
+      Acc& acc = runs[run_of(root[b])];
+      const Vec3 attach = sk.base[size_t(rb.first)], pa = sk.axis(size_t(rb.parent_segment));
+      const BeamBranch& br = branches_[b];
+      for (int32_t k = 0; k < br.count; ++k) {
+        const size_t i = size_t(br.first + k);
+        const double w = double(segs[i].drag_k + segs[i].leaf_k) * g[i] * e2[i];
+        const Vec3 mid = sk.base[i] + sk.axis(i) * (0.5f * sk.length[i]);
+        const double arm = glm::dot(mid - attach, pa);  // along the parent's axis: fixed on a rigid subtree
+        acc.w += w;
+        acc.wi += w * double(rb.parent_segment);
+        for (int j = 0; j < 2; ++j) acc.phi[j] += w * (double(rb.phi_att[j]) + double(rb.slope_att[j]) * arm);
+        acc.x += w * glm::dvec3(mid);
+        acc.members.push_back(int32_t(i));
+      }
+    }
+    std::vector<BeamLoadProxy>& out = proxies_[size_t(c)];
+    for (auto& [key, acc] : runs) {
+      if (!(acc.w > 0.0)) continue;  // nothing catches the wind
+      BeamLoadProxy p;
+      const BeamBranch& pb = branches_[size_t(key.first)];
+      p.parent_slot = slot_[size_t(key.first)];
+      p.parent_first_seg = pb.first;
+      p.seg = std::clamp(int32_t(std::lround(acc.wi / acc.w)), pb.first, pb.first + pb.count - 1);
+      const Quat inv = glm::conjugate(sk.rotation[size_t(p.seg)]);
+      const Vec3 b0 = sk.base[size_t(p.seg)];
+      p.centroid = inv * (Vec3(acc.x / acc.w) - b0);
+      for (int j = 0; j < 2; ++j) p.phi[j] = float(acc.phi[j] / acc.w);
+      double gb[6] = {0, 0, 0, 0, 0, 0}, gl[6] = {0, 0, 0, 0, 0, 0};
+      for (int32_t i : acc.members) {
+        const Vec3 a = inv * sk.axis(size_t(i));
+        const double P[6] = {1.0 - a.x * a.x, 1.0 - a.y * a.y, 1.0 - a.z * a.z, -a.x * a.y, -a.x * a.z, -a.y * a.z};
+        for (int q = 0; q < 6; ++q) {
+          gb[q] += double(segs[size_t(i)].drag_k) * g[size_t(i)] * P[q];
+          gl[q] += double(segs[size_t(i)].leaf_k) * g[size_t(i)] * P[q];
+        }
+      }
+      for (int q = 0; q < 6; ++q) p.gb[q] = float(gb[q]), p.gl[q] = float(gl[q]);
+      out.push_back(p);
+    }
+  }
+}
+
+const std::vector<BeamLoadProxy>& BeamModel::load_proxies(int levels) const {
+  static const std::vector<BeamLoadProxy> none;
+  return levels >= 1 && levels < level_count() ? proxies_[size_t(levels)] : none;
 }
 
 void BeamModel::build_lane_groups(const Skeleton& sk, const std::vector<BeamSegment>& segs) {
@@ -472,7 +590,10 @@ const std::vector<BeamLaneModes>& BeamModel::lane_modes_for(double dt) const {
 }
 
 size_t BeamModel::bytes() const {
-  return shapes_.size() * sizeof(BeamSegmentShape) + branches_.size() * sizeof(BeamBranch) +
+  size_t proxies = 0;
+  for (const auto& v : proxies_) proxies += v.size() * sizeof(BeamLoadProxy);
+  return proxies + rigid_.size() * sizeof(RigidSegment) + level_segments_.size() * sizeof(size_t) +
+         shapes_.size() * sizeof(BeamSegmentShape) + branches_.size() * sizeof(BeamBranch) +
          lane_modes_.size() * sizeof(BeamLaneModes) + lane_steps_.size() * sizeof(BeamLaneStep) +
          lane_groups_.size() * (sizeof(BeamLaneGroup) + sizeof(BeamLaneAttach)) + slot_.size() * sizeof(int32_t);
 }
@@ -485,6 +606,16 @@ double BeamModel::bytes_per_step() const {
          double(shapes_.size()) * double(sizeof(Quat) + sizeof(Vec3));
 }
 
+namespace {
+// Adds to one lane of a group's SoA loads.
+void add_lane3(float (&f)[3][kLanes], int l, const Vec3& v) {
+  for (int c = 0; c < 3; ++c) f[c][l] += v[c];
+}
+void add_lane_mat3(float (&f)[9][kLanes], int l, const Mat3& m) {
+  for (int c = 0; c < 9; ++c) f[c][l] += m[c / 3][c % 3];
+}
+}  // namespace
+
 BeamSolver::BeamSolver(std::shared_ptr<const BeamModel> model, const Tree& tree, const SwayKernels& kernels)
     : model_(std::move(model)), kernels_(&kernels) {
   TREESWAY_CHECK(model_->segment_count() == tree.skeleton.size(), "model and tree differ");
@@ -492,6 +623,70 @@ BeamSolver::BeamSolver(std::shared_ptr<const BeamModel> model, const Tree& tree,
   load_.assign(model_->lane_groups().size(), BeamLaneLoads{});
   pose_ = Pose::rest(tree);
   lattice_.setup(model_->box_lo(), model_->box_hi(), model_->lattice_n());
+  target_levels_ = active_levels_ = model_->level_count();
+  lattice_full_ = lattice_branches_ = lattice_trunk_ = model_->lattice_n();
+}
+
+void BeamSolver::set_lod_lattices(int branches_n, int trunk_n) {
+  lattice_branches_ = std::clamp(branches_n, 2, lattice_full_);
+  lattice_trunk_ = std::clamp(trunk_n, 2, lattice_full_);
+  update_lattice();
+}
+
+int BeamSolver::lattice_n_for_active() const {
+  if (active_levels_ >= model_->level_count()) return lattice_full_;
+  return active_levels_ <= 1 ? lattice_trunk_ : lattice_branches_;
+}
+
+void BeamSolver::update_lattice() {
+  const int n = lattice_n_for_active();
+  if (n != lattice_.n) lattice_.setup(model_->box_lo(), model_->box_hi(), n);  // the scene resamples it
+}
+
+void BeamSolver::zero_levels(int l0, int l1) {
+  const auto& lv = model_->level_groups();
+  for (int l = std::max(l0, 0); l < l1 && l < int(lv.size()); ++l)
+    for (int32_t g = lv[size_t(l)].first; g < lv[size_t(l)].second; ++g) state_[size_t(g)] = {}, load_[size_t(g)] = {};
+}
+
+void BeamSolver::set_simulated_levels(int levels, double blend_s) {
+  const int all = model_->level_count();
+  levels = std::clamp(levels, 1, all);
+  if (levels == target_levels_) return;
+  target_levels_ = levels;
+  if (levels > active_levels_) {
+    // Up: the new levels start at rest relative to their parents, which is where they were
+    // drawn (rigid); their poses are brought up to date first, for anyone reading them
+    // before the next step.
+    complete_pose();
+    zero_levels(active_levels_, levels);
+    active_levels_ = levels;
+    fade_left_ = 0.0;
+  } else if (levels == active_levels_) {
+    fade_left_ = 0.0;  // back to the level that was fading out: it goes on from where it is
+  } else if (!(blend_s > 0.0)) {
+    zero_levels(levels, active_levels_);
+    active_levels_ = levels;
+    fade_left_ = 0.0;
+    pose_complete_ = false;
+  } else {
+    fade_left_ = fade_total_ = blend_s;  // (re)start the fade of every level above the target
+  }
+  update_lattice();
+}
+
+void BeamSolver::complete_pose() {
+  if (pose_complete_) return;
+  const auto& rs = model_->rigid_segments();
+  Quat* rot = pose_.rotation.data();
+  Vec3* base = pose_.base.data();
+  for (size_t k = model_->rigid_start(active_levels_); k < rs.size(); ++k) {
+    const BeamModel::RigidSegment& r = rs[k];
+    const Quat rp = rot[r.pred];
+    base[r.seg] = base[r.pred] + rp * r.off;
+    rot[r.seg] = rp * r.rel;
+  }
+  pose_complete_ = true;
 }
 
 void BeamSolver::set_external_loads(std::vector<ExternalLoad> loads) {
@@ -507,7 +702,9 @@ void BeamSolver::pose_and_loads(double dt) {
   lattice_.to_planar(lattice_planar_);
   // Level by level; within a level, fixed blocks of lane groups (parallel_for), each writing
   // only its own segments, states and loads: the same result at any thread count.
-  for (const auto& range : model_->level_groups()) {
+  const auto& levels = model_->level_groups();
+  for (int lv = 0; lv < active_levels_; ++lv) {
+    const auto& range = levels[size_t(lv)];
     const int32_t g0 = range.first, n = range.second - range.first;
     // A level of fewer than 32 groups (~500 branches) is a few microseconds of work: less
     // than handing half of it to another thread costs.
@@ -518,7 +715,46 @@ void BeamSolver::pose_and_loads(double dt) {
     parallel_for(size_t(n), threads_, [&](size_t b, size_t e) { pose_groups(g0 + int32_t(b), g0 + int32_t(e), dt); });
   }
   add_external_loads();
+  add_proxy_loads();
   gather_children();
+}
+
+void BeamSolver::add_proxy_loads() {
+  // The dropped levels' wind and leaf drag, one rigid proxy per run of parent segments
+  // (BeamModel::build_lod), added to the parent's lane as a child's gather would add it:
+  // generalised forces through the parent's shapes at the attach points (moved by the arm
+  // along the parent's axis), damping, total force and moment. Serial, in a fixed order: the
+  // same bits at any thread count and SIMD level.
+  const auto& px = model_->load_proxies(active_levels_);
+  if (px.empty()) return;
+  const float inv_ur = model_->inv_reconfiguration_speed();
+  const Quat* rot = pose_.rotation.data();
+  const Vec3* base = pose_.base.data();
+  auto sym = [](const float* m, Vec3 v) {
+    return Vec3(m[0] * v.x + m[3] * v.y + m[4] * v.z, m[3] * v.x + m[1] * v.y + m[5] * v.z,
+                m[4] * v.x + m[5] * v.y + m[2] * v.z);
+  };
+  for (const BeamLoadProxy& p : px) {
+    const Quat r = rot[p.seg];
+    const Vec3 xc = base[p.seg] + r * p.centroid;
+    const Vec3 w = lattice_.sample(xc);
+    const Vec3 wl = glm::conjugate(r) * w;  // in the segment's frame: x, y are its bending directions
+    const float wm = std::sqrt(glm::dot(w, w));
+    const Vec3 fl = (sym(p.gb, wl) + sym(p.gl, wl) * (1.0f / (1.0f + wm * inv_ur))) * wm;
+    const float c = wm > 0.0f ? 2.0f * std::sqrt(glm::dot(fl, fl)) / wm : 0.0f;  // dF/dv ~ 2 |F| / |w|
+    const Vec3 f = r * fl;
+    BeamLaneLoads& ld = load_[size_t(p.parent_slot / kLanes)];
+    const int l = p.parent_slot % kLanes;
+    ld.f[0][l] += fl.x * p.phi[0];
+    ld.f[1][l] += fl.x * p.phi[1];
+    ld.f[2][l] += fl.y * p.phi[0];
+    ld.f[3][l] += fl.y * p.phi[1];
+    ld.ca[0][l] += c * p.phi[0] * p.phi[0];
+    ld.ca[1][l] += c * p.phi[1] * p.phi[1];
+    ld.csum[l] += c;
+    add_lane3(ld.total, l, f);
+    add_lane_mat3(ld.moment, l, glm::outerProduct(f, xc - base[p.parent_first_seg]));
+  }
 }
 
 void BeamSolver::pose_groups(int32_t g0, int32_t g1, double dt) {
@@ -542,15 +778,6 @@ void BeamSolver::pose_groups(int32_t g0, int32_t g1, double dt) {
   kernels_->beam_pose_groups(a, g0, g1);
 }
 
-namespace {
-// Adds to one lane of a group's SoA loads.
-void add_lane3(float (&f)[3][kLanes], int l, const Vec3& v) {
-  for (int c = 0; c < 3; ++c) f[c][l] += v[c];
-}
-void add_lane_mat3(float (&f)[9][kLanes], int l, const Mat3& m) {
-  for (int c = 0; c < 9; ++c) f[c][l] += m[c / 3][c % 3];
-}
-}  // namespace
 
 BranchState BeamSolver::branch_state(size_t b) const {
   const int32_t s = model_->branch_slots().at(b);
@@ -608,7 +835,7 @@ void BeamSolver::gather_children() {
   a.loads = load_.data();
   a.base = &pose_.base.data()->x;
   const auto& levels = model_->level_groups();
-  for (size_t lv = levels.size(); lv-- > 1;) {
+  for (size_t lv = size_t(active_levels_); lv-- > 1;) {
     const int32_t g0 = levels[lv].first, g1 = levels[lv].second;
     kernels_->beam_gather_groups(a, g0, g1);
   }
@@ -627,6 +854,31 @@ void BeamSolver::step(double t, double dt, const WindSampler& wind) {
   wind(loads_time_, lattice_);
   pose_and_loads(dt);
   loads_valid_ = true;
+  pose_complete_ = active_levels_ >= model_->level_count();
+  last_fade_ratio_ = 1.0f;
+  if (fade_left_ > 0.0) {
+    // The levels above the target fade: their state is scaled by s(x_new) / s(x_old) with s
+    // the smoothstep 3x^2 - 2x^3 of the share of the blend left, so the pose leaves them
+    // smoothly (the scale changes by at most 1.5 dt / blend_s a step) and is zero at the end.
+    auto ramp = [](double x) { return x * x * (3.0 - 2.0 * x); };
+    const double x0 = fade_left_ / fade_total_;
+    fade_left_ = std::max(0.0, fade_left_ - dt);
+    const float ratio = fade_left_ > 0.0 ? static_cast<float>(ramp(fade_left_ / fade_total_) / ramp(x0)) : 0.0f;
+    last_fade_ratio_ = ratio;
+    if (ratio == 0.0f) {
+      zero_levels(target_levels_, active_levels_);
+      active_levels_ = target_levels_;
+      update_lattice();
+    } else {
+      const auto& lv = model_->level_groups();
+      for (int l = target_levels_; l < active_levels_; ++l)
+        for (int32_t g = lv[size_t(l)].first; g < lv[size_t(l)].second; ++g) {
+          BeamLaneState& st = state_[size_t(g)];
+          for (int c = 0; c < 4; ++c)
+            for (int k = 0; k < kLanes; ++k) st.q[c][k] *= ratio, st.v[c][k] *= ratio;
+        }
+    }
+  }
 }
 
 void BeamSolver::solve_static(double t, const WindSampler& wind, int iterations) {

@@ -5,6 +5,7 @@
 // Loads on a child act on its parent at the attach point; pose by chained rotations.
 #pragma once
 
+#include <algorithm>
 #include <atomic>
 #include <cstdint>
 #include <memory>
@@ -56,6 +57,20 @@ struct BeamBranch {
   double length = 0;          ///< m
 };
 
+/// Sway LOD (docs/physics.md "Sway LOD"): the wind and leaf loads of a rigid subtree (the
+/// branches of the dropped levels hanging on one run of segments of a simulated parent
+/// branch), gathered per step into the parent's lane. Geometry in the frame of the parent's
+/// representative segment `seg`, which the subtree rides on rigidly.
+struct BeamLoadProxy {
+  int32_t parent_slot = -1;        ///< the parent branch's lane: group * kLanes + lane
+  int32_t seg = 0;                 ///< representative parent segment (its posed frame carries the proxy)
+  int32_t parent_first_seg = 0;    ///< the parent branch's first segment (its moment's origin)
+  Vec3 centroid{0.0f};             ///< drag-weighted centre, in seg's frame relative to its base, m
+  float phi[2] = {0, 0};           ///< parent mode shapes at the attach points, moved by the arm (r . axis) psi'
+  float gb[6] = {0, 0, 0, 0, 0, 0};  ///< bark drag tensor sum k g (I - a a^T) (xx, yy, zz, xy, xz, yz), kg/m
+  float gl[6] = {0, 0, 0, 0, 0, 0};  ///< the leaves' (reconfigure with the speed), kg/m
+};
+
 /// Precomputed, read-only data shared by all instances of one tree (species + seed).
 class BeamModel {
  public:
@@ -80,6 +95,23 @@ class BeamModel {
   const std::vector<std::pair<int32_t, int32_t>>& level_groups() const { return level_groups_; }
   /// Per branch: its lane, group * kLanes + lane.
   const std::vector<int32_t>& branch_slots() const { return slot_; }
+  /// Number of branch levels (level_groups().size()).
+  int level_count() const { return int(level_groups_.size()); }
+  /// Segments of the levels below `levels` (what a solver simulating that many levels steps).
+  size_t simulated_segments(int levels) const { return level_segments_[size_t(std::clamp(levels, 0, level_count()))]; }
+  /// The load proxies of the subtrees dropped when `levels` levels are simulated (1 ..
+  /// level_count() - 1; empty otherwise), in a fixed order.
+  const std::vector<BeamLoadProxy>& load_proxies(int levels) const;
+  /// Per segment, parents first, deepest level last: what rides rigidly on its predecessor
+  /// when its level is dropped; rigid_start(levels) is where the dropped levels begin.
+  struct RigidSegment {
+    Quat rel;         ///< rest rotation relative to the predecessor's frame
+    Vec3 off;         ///< base offset in the predecessor's frame, m
+    int32_t seg = 0;  ///< the segment
+    int32_t pred = -1;  ///< its predecessor (the parent segment for a branch's first)
+  };
+  const std::vector<RigidSegment>& rigid_segments() const { return rigid_; }
+  size_t rigid_start(int levels) const { return level_segments_[size_t(std::clamp(levels, 0, level_count()))]; }
   /// The modal transitions for dt per lane group, computed once per dt; thread-safe.
   const std::vector<BeamLaneModes>& lane_modes_for(double dt) const;
   size_t bytes() const;
@@ -102,7 +134,11 @@ class BeamModel {
   std::vector<BeamLaneAttach> lane_attach_;
   std::vector<std::pair<int32_t, int32_t>> level_groups_;
   std::vector<int32_t> slot_;
+  std::vector<size_t> level_segments_;               ///< [k]: segments of levels < k
+  std::vector<std::vector<BeamLoadProxy>> proxies_;  ///< [levels]: see load_proxies
+  std::vector<RigidSegment> rigid_;
   void build_lane_groups(const Skeleton& sk, const std::vector<BeamSegment>& segs);
+  void build_lod(const Skeleton& sk, const std::vector<BeamSegment>& segs);
   mutable std::mutex mutex_;
   mutable std::atomic<double> modes_dt_{-1.0};
   mutable std::vector<BeamLaneModes> lane_modes_;
@@ -138,7 +174,34 @@ class BeamSolver final : public TreeSolver {
   size_t bytes() const override;
   void set_threads(int threads) override { threads_ = threads < 1 ? 1 : threads; }
 
+  // --- Sway LOD (docs/physics.md "Sway LOD") ---
+  /// Simulate the first `levels` branch levels (1 .. model level_count(); clamped). More than
+  /// now: the new levels start at rest relative to their parents (what they showed). Fewer:
+  /// the dropped levels' modal state fades to zero over `blend_s` simulated seconds (0: at
+  /// once), then they stop and ride rigidly; their loads go to their parents through the load
+  /// proxies. `lattice_n` (2 .. 16): the wind lattice to use once only `levels` remain.
+  void set_simulated_levels(int levels, double blend_s);
+  /// The wind lattice (points per axis, 2 .. the model's) while only the trunk and
+  /// first-order branches, or only the trunk, are stepped (levels fading out count as stepped).
+  void set_lod_lattices(int branches_n, int trunk_n);
+  int target_levels() const { return target_levels_; }
+  /// Levels the kernels step now: the target and any still fading out.
+  int active_levels() const { return active_levels_; }
+  /// Segments stepped now (active levels).
+  size_t simulated_segments() const { return model_->simulated_segments(active_levels_); }
+  /// The factor the last step scaled the fading levels' state by (1 when none fades; 0 on
+  /// the step they stopped).
+  float last_fade_ratio() const { return last_fade_ratio_; }
+  /// Whether every segment's pose is current (no dropped level, or complete_pose ran).
+  bool pose_complete() const { return pose_complete_; }
+  /// Poses the dropped levels rigidly on their parents (a quaternion product a segment).
+  void complete_pose();
+
  private:
+  void zero_levels(int l0, int l1);
+  void add_proxy_loads();
+  int lattice_n_for_active() const;
+  void update_lattice();
   /// Poses the tree from the modal state and gathers loads with the current lattice; with
   /// dt > 0 first advances the modal state over dt with the loads gathered last time.
   void pose_and_loads(double dt = 0.0);
@@ -158,6 +221,11 @@ class BeamSolver final : public TreeSolver {
   double loads_time_ = -1e300;  ///< the wind time the gathered loads belong to
   bool loads_valid_ = false;
   int threads_ = 1;
+  int target_levels_ = 0, active_levels_ = 0;
+  int lattice_full_ = 4, lattice_branches_ = 4, lattice_trunk_ = 4;  ///< points per axis
+  double fade_left_ = 0.0, fade_total_ = 0.0;
+  float last_fade_ratio_ = 1.0f;
+  bool pose_complete_ = true;
 };
 
 }  // namespace treesway::sim

@@ -8,10 +8,12 @@
 #include "treesway/sim/scene.h"
 
 #include <algorithm>
+#include <atomic>
 #include <climits>
 #include <cmath>
 #include <filesystem>
 #include <map>
+#include <mutex>
 
 #include "core/config.h"
 #include "sim/beam_solver.h"
@@ -61,6 +63,27 @@ SpeciesRef read_species(config::Table& t, const std::filesystem::path& dir, cons
   return {f.lexically_normal().string(), true};
 }
 
+SwayLod read_sway_lod(config::Table& t) {
+  const std::string v = t.choice("sway_lod", "auto", {"auto", "full", "branches", "trunk"});
+  return v == "full" ? SwayLod::full : v == "branches" ? SwayLod::branches : v == "trunk" ? SwayLod::trunk : SwayLod::automatic;
+}
+
+SceneLodDesc parse_lod_table(config::Table& t) {
+  SceneLodDesc l;
+  l.branches_beyond_m = t.number("branches_beyond", l.branches_beyond_m, 0.0, 1e7, "m");
+  l.trunk_beyond_m = t.number("trunk_beyond", l.trunk_beyond_m, 0.0, 1e7, "m");
+  if (l.trunk_beyond_m < l.branches_beyond_m)
+    throw InputError(t.where(t.has("trunk_beyond") ? "trunk_beyond" : "branches_beyond"),
+                     "trunk_beyond (" + std::to_string(l.trunk_beyond_m) + " m) is nearer than branches_beyond (" +
+                         std::to_string(l.branches_beyond_m) + " m); allowed: trunk_beyond >= branches_beyond");
+  l.hysteresis_m = t.number("hysteresis", l.hysteresis_m, 0.0, 1e6, "m");
+  l.blend_s = t.number("blend_time", l.blend_s, 0.0, 60.0, "s");
+  l.branches_wind_lattice = t.integer("branches_wind_lattice", l.branches_wind_lattice, 2, 16);
+  l.trunk_wind_lattice = t.integer("trunk_wind_lattice", l.trunk_wind_lattice, 2, 16);
+  t.finish();
+  return l;
+}
+
 uint64_t read_seed(config::Table& t, const char* key, uint64_t fallback) {
   return static_cast<uint64_t>(t.integer(key, static_cast<int>(fallback), 0, INT_MAX));
 }
@@ -78,6 +101,7 @@ SceneDesc load_scene_file(const std::string& path, const Limits& limits) {
     d.wind = parse_wind_table(*w);
   }
   if (auto s = t.table("sim")) d.sim = parse_sim_table(*s);
+  if (auto l = t.table("lod")) d.lod = parse_lod_table(*l);
 
   std::map<std::string, TreeParams> cache;
   auto params_of = [&](const SpeciesRef& s, const SourceLocation& where) -> const TreeParams& {
@@ -100,6 +124,7 @@ SceneDesc load_scene_file(const std::string& path, const Limits& limits) {
     td.seed = read_seed(tt, "seed", 1);
     td.position = tt.vec3("position", Vec3(0.0f), -1e6, 1e6, "m");
     td.yaw_deg = static_cast<float>(tt.number("yaw", 0.0, -360.0, 360.0, "degrees"));
+    td.sway_lod = read_sway_lod(tt);
     tt.finish();
     d.trees.push_back(std::move(td));
   }
@@ -116,6 +141,7 @@ SceneDesc load_scene_file(const std::string& path, const Limits& limits) {
     const uint64_t seed = read_seed(*f, "seed", 1);
     const int variants = f->integer("variants", 3, 1, 1000);
     const bool random_yaw = f->boolean("random_yaw", true);
+    const SwayLod forest_lod = read_sway_lod(*f);
     if (size_t(rows) * size_t(cols) + d.trees.size() > limits.max_trees)
       throw InputError(f->where("rows"), "the forest has " + std::to_string(size_t(rows) * size_t(cols)) +
                                              " trees; at most " + std::to_string(limits.max_trees) +
@@ -133,6 +159,7 @@ SceneDesc load_scene_file(const std::string& path, const Limits& limits) {
         const double jx = 0.5 * jitter * spacing * rng.symmetric(), jy = 0.5 * jitter * spacing * rng.symmetric();
         td.position = origin + Vec3(float(x0 + c * spacing + jx), float(y0 + r * spacing + jy), 0.0f);
         td.yaw_deg = random_yaw ? rng.uniform(0.0f, 360.0f) : 0.0f;
+        td.sway_lod = forest_lod;
         d.trees.push_back(std::move(td));
       }
   }
@@ -157,6 +184,28 @@ SceneDesc scene_from_preset(const std::string& preset, uint64_t seed) {
   return d;
 }
 
+const char* sway_lod_name(SwayLod lod) {
+  switch (lod) {
+    case SwayLod::full: return "full";
+    case SwayLod::branches: return "branches";
+    case SwayLod::trunk: return "trunk";
+    case SwayLod::automatic: break;
+  }
+  return "auto";
+}
+
+void validate_lod(const SceneLodDesc& l) {
+  require_range(l.branches_beyond_m, 0.0, 1e7, "lod.branches_beyond", {}, "m");
+  require_range(l.trunk_beyond_m, 0.0, 1e7, "lod.trunk_beyond", {}, "m");
+  if (l.trunk_beyond_m < l.branches_beyond_m)
+    throw InputError("lod.trunk_beyond: " + std::to_string(l.trunk_beyond_m) + " m is nearer than lod.branches_beyond (" +
+                     std::to_string(l.branches_beyond_m) + " m); allowed: trunk_beyond >= branches_beyond");
+  require_range(l.hysteresis_m, 0.0, 1e6, "lod.hysteresis", {}, "m");
+  require_range(l.blend_s, 0.0, 60.0, "lod.blend_time", {}, "s");
+  require_range(double(l.branches_wind_lattice), 2.0, 16.0, "lod.branches_wind_lattice");
+  require_range(double(l.trunk_wind_lattice), 2.0, 16.0, "lod.trunk_wind_lattice");
+}
+
 const char* sway_kernel_isa(SwayIsa requested) { return sim::simd_level_name(sim::sway_kernels(requested).level); }
 
 // ---------------------------------------------------------------------------------------
@@ -168,8 +217,17 @@ struct Scene::Impl {
     std::shared_ptr<const sim::PaperModel> paper;
     std::shared_ptr<const sim::LeafModel> leaves;
   };
+  struct PoseSync {  // completes a pose with dropped levels once, for concurrent readers
+    std::mutex mutex;
+    std::atomic<bool> complete{true};
+  };
   struct Instance {
     size_t tmpl = 0;
+    SwayLod pinned = SwayLod::automatic;
+    SwayLod level = SwayLod::full;  // the level it simulates now
+    sim::BeamSolver* beam = nullptr;  // the solver, when it is the beam solver
+    std::unique_ptr<PoseSync> sync = std::make_unique<PoseSync>();
+    bool leaves_resting = false;  // leaf state zero and leaf_rotation identity (below full)
     Vec3 position{0.0f};
     Quat yaw{1, 0, 0, 0};
     std::unique_ptr<sim::TreeSolver> solver;
@@ -184,9 +242,44 @@ struct Scene::Impl {
   std::vector<Template> templates;
   std::vector<Instance> instances;
   double time = 0.0;
+  uint64_t steps = 0;
+  bool has_eye = false;
+  Vec3 eye{0.0f};
+  double last_segments = 0.0;  // summed over the sub-steps of the last Scene::step
+  std::array<size_t, 3> counts{0, 0, 0};
+
+  static int levels_of(SwayLod l) { return l == SwayLod::trunk ? 1 : l == SwayLod::branches ? 2 : INT_MAX; }
+  void apply_level(Instance& in, SwayLod level) {
+    in.level = level;
+    if (in.beam) in.beam->set_simulated_levels(levels_of(level), steps == 0 ? 0.0 : desc.lod.blend_s);
+  }
+  // Once per step, serially, before it: the level of each tree from its pin or its distance
+  // to the viewpoint (with hysteresis, from the level it has), so the levels are a function
+  // of the scene and the viewpoints set between steps.
+  void choose_levels() {
+    const SceneLodDesc& l = desc.lod;
+    const double beyond[2] = {l.branches_beyond_m, l.trunk_beyond_m};
+    for (Instance& in : instances) {
+      SwayLod want = in.pinned;
+      if (want == SwayLod::automatic) {
+        if (!has_eye) {
+          want = SwayLod::full;
+        } else {
+          const glm::dvec3 d = glm::dvec3(in.position) - glm::dvec3(eye);
+          const double dist = std::sqrt(glm::dot(d, d));
+          int lv = int(in.level);
+          while (lv < 2 && dist > beyond[lv] + l.hysteresis_m) ++lv;
+          while (lv > 0 && dist < beyond[lv - 1] - l.hysteresis_m) --lv;
+          want = SwayLod(lv);
+        }
+      }
+      if (want != in.level) apply_level(in, want);
+    }
+  }
 
   Impl(const SceneDesc& d, const Limits& limits) : desc(d), wind(d.wind, d.wind_seed) {
     validate_sim_params(desc.sim);
+    validate_lod(desc.lod);
     const sim::SwayKernels& kernels = sim::sway_kernels(desc.sim.kernels);  // once, for every solver
     if (desc.trees.empty()) throw InputError("a scene needs at least one tree");
     if (desc.trees.size() > limits.max_trees)
@@ -237,11 +330,19 @@ struct Scene::Impl {
       in.position = td.position;
       in.yaw = angle_axis(static_cast<float>(radians(td.yaw_deg)), kUp);
       const Template& tp = templates[ti];
-      if (tp.beam)
-        in.solver = std::make_unique<sim::BeamSolver>(tp.beam, *tp.tree, kernels);
-      else
+      if (tp.beam) {
+        auto beam = std::make_unique<sim::BeamSolver>(tp.beam, *tp.tree, kernels);
+        beam->set_lod_lattices(desc.lod.branches_wind_lattice, desc.lod.trunk_wind_lattice);
+        in.beam = beam.get();
+        in.solver = std::move(beam);
+      } else {
         in.solver = std::make_unique<sim::PaperSolver>(tp.paper, *tp.tree);
+      }
       in.leaves = std::make_unique<sim::LeafSolver>(tp.leaves, kernels);
+      if (td.sway_lod != SwayLod::automatic) {
+        in.pinned = td.sway_lod;
+        apply_level(in, td.sway_lod);
+      }
       instances.push_back(std::move(in));
     }
   }
@@ -270,6 +371,9 @@ struct Scene::Impl {
         return;
       }
       // Snapshots at k wdt and (k + 1) wdt, kept across steps; linear in time between them.
+      // A lattice of another size (the sway LOD changed it): both are sampled anew.
+      if (in.snap[0].size() != l.points.size() || in.snap[1].size() != l.points.size())
+        in.snap_k[0] = in.snap_k[1] = INT64_MIN;
       const int64_t k = static_cast<int64_t>(std::floor(t / wdt));
       for (int j = 0; j < 2; ++j) {
         const int64_t want = k + j;
@@ -290,6 +394,14 @@ struct Scene::Impl {
     in.solver->step(time, dt, sampler);
     if (!desc.sim.leaf_dynamics) return;  // leaves stay at rest on their segments
     Pose& pose = in.solver->mutable_pose();
+    // Below full detail the leaves rest on their segments (their drag still loads the wood);
+    // while the dropped levels fade out, their flutter fades with them.
+    if (in.beam && in.beam->active_levels() < templates[in.tmpl].beam->level_count()) {
+      if (!in.leaves_resting) in.leaves->rest(pose);
+      in.leaves_resting = true;
+      return;
+    }
+    in.leaves_resting = false;
     const size_t nl = in.leaves->count();
     if (leaf_threads <= 1 || nl < 4096) {
       in.leaves->step(time + dt, dt, in.solver->lattice(), pose);
@@ -300,6 +412,7 @@ struct Scene::Impl {
         in.leaves->step(time + dt, dt, in.solver->lattice(), pose, b * sim::kLanes, std::min(nl, e * sim::kLanes));
       });
     }
+    if (in.beam && in.beam->last_fade_ratio() < 1.0f) in.leaves->scale_state(in.beam->last_fade_ratio());
   }
 };
 
@@ -315,12 +428,15 @@ void Scene::step(double dt, int threads) {
   // A dt above the solver's limit: equal sub-steps within it (n >= dt / largest).
   const double largest = max_dt(impl_->desc.sim);
   const auto n = dt > largest ? static_cast<long long>(std::ceil(dt / largest)) : 1LL;
+  impl_->last_segments = 0.0;
   for (long long k = 0; k < n; ++k) impl_->step_all(n == 1 ? dt : dt / static_cast<double>(n), threads);
+  impl_->last_segments /= static_cast<double>(n);
 }
 
 void Scene::Impl::step_all(double dt, int threads) {
   const int nt = resolve_threads(threads);
   auto& inst = instances;
+  choose_levels();
   // Prepare the per-dt tables serially, so the parallel part only reads shared data.
   for (auto& tp : templates)
     if (tp.beam) tp.beam->lane_modes_for(dt);
@@ -332,12 +448,53 @@ void Scene::Impl::step_all(double dt, int threads) {
     for (auto& in : inst) step_tree(in, dt, nt);
   }
   time += dt;
+  ++steps;
+  size_t segs = 0;
+  counts = {0, 0, 0};
+  for (Instance& in : inst) {
+    segs += in.beam ? in.beam->simulated_segments() : templates[in.tmpl].tree->skeleton.size();
+    ++counts[size_t(in.level)];
+    in.sync->complete.store(in.beam == nullptr || in.beam->pose_complete(), std::memory_order_release);
+  }
+  last_segments += double(segs);
 }
 
 double Scene::time() const { return impl_->time; }
 size_t Scene::tree_count() const { return impl_->instances.size(); }
 const Tree& Scene::tree(size_t i) const { return *impl_->templates[impl_->instances.at(i).tmpl].tree; }
-const Pose& Scene::pose(size_t i) const { return impl_->instances.at(i).solver->pose(); }
+const Pose& Scene::pose(size_t i) const {
+  auto& in = impl_->instances.at(i);
+  if (!in.sync->complete.load(std::memory_order_acquire)) {
+    std::lock_guard<std::mutex> lock(in.sync->mutex);
+    if (!in.sync->complete.load(std::memory_order_relaxed)) {
+      in.beam->complete_pose();
+      in.sync->complete.store(true, std::memory_order_release);
+    }
+  }
+  return in.solver->pose();
+}
+const Pose& Scene::simulated_pose(size_t i) const { return impl_->instances.at(i).solver->pose(); }
+void Scene::set_viewpoint(Vec3 eye) {
+  if (!std::isfinite(eye.x) || !std::isfinite(eye.y) || !std::isfinite(eye.z))
+    throw InputError("Scene::set_viewpoint: the eye must be finite (got " + std::to_string(eye.x) + ", " +
+                     std::to_string(eye.y) + ", " + std::to_string(eye.z) + ")");
+  impl_->has_eye = true;
+  impl_->eye = eye;
+}
+void Scene::clear_viewpoint() { impl_->has_eye = false; }
+bool Scene::has_viewpoint() const { return impl_->has_eye; }
+Vec3 Scene::viewpoint() const { return impl_->eye; }
+SwayLod Scene::sway_lod(size_t i) const { return impl_->instances.at(i).level; }
+size_t Scene::simulated_segments(size_t i) const {
+  const auto& in = impl_->instances.at(i);
+  return in.beam ? in.beam->simulated_segments() : impl_->templates[in.tmpl].tree->skeleton.size();
+}
+size_t Scene::last_step_segments() const { return static_cast<size_t>(std::llround(impl_->last_segments)); }
+std::array<size_t, 3> Scene::sway_lod_counts() const {
+  std::array<size_t, 3> c{0, 0, 0};
+  for (const auto& in : impl_->instances) ++c[size_t(in.level)];
+  return c;
+}
 Mat4 Scene::instance_matrix(size_t i) const {
   const auto& in = impl_->instances.at(i);
   return glm::translate(Mat4(1.0f), in.position) * glm::mat4_cast(in.yaw);
@@ -352,8 +509,14 @@ size_t Scene::memory_bytes() const {
     if (tp.paper) b += tp.paper->segments().size() * sizeof(sim::PaperSegment);
     if (tp.leaves) b += tp.leaves->bytes();
   }
+  return b + instance_memory_bytes();
+}
+size_t Scene::instance_memory_bytes() const {
+  size_t b = 0;
   for (const auto& in : impl_->instances) {
-    b += in.solver->bytes() + in.leaves->bytes() + in.leaves->count() * sizeof(Quat);
+    b += sizeof(Impl::Instance) + sizeof(Impl::PoseSync) + in.solver->bytes() + in.leaves->bytes() +
+         in.leaves->count() * sizeof(Quat) + (in.snap[0].capacity() + in.snap[1].capacity()) * sizeof(Vec3) +
+         (in.world_pts.capacity() + in.world_v.capacity()) * sizeof(Vec3);
   }
   return b;
 }

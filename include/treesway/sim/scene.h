@@ -2,6 +2,7 @@
 // wind field sampled where each tree stands, so gusts cross the forest.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -16,6 +17,43 @@
 
 namespace treesway {
 
+/// Sway level of detail (docs/physics.md "Sway LOD"): how many branch levels of a tree the
+/// beam solver simulates. Dropped levels ride rigidly at their rest shape on their simulated
+/// parent; their wind and leaf loads still act on it, so the trunk moves about as in the full
+/// model. Leaves flutter at `full` only (elsewhere they rest on their segments). The paper
+/// solver always simulates everything.
+enum class SwayLod : uint8_t {
+  full = 0,      ///< every branch level, leaf flutter included
+  branches = 1,  ///< the trunk and the branches growing on it (levels 0 and 1)
+  trunk = 2,     ///< the trunk alone (level 0)
+  automatic = 3  ///< chosen per step by the distance from the viewpoint (SceneLodDesc)
+};
+/// "full", "branches", "trunk", "auto".
+const char* sway_lod_name(SwayLod lod);
+
+/// How `automatic` trees choose their level (the scene file's `[lod]` table).
+struct SceneLodDesc {
+  /// Beyond this distance (m) from the viewpoint to the trunk base a tree simulates
+  /// `branches`; beyond trunk_beyond, `trunk`. Allowed [0, 1e7], branches_beyond <= trunk_beyond.
+  double branches_beyond_m = 60.0;
+  double trunk_beyond_m = 150.0;
+  /// A tree changes to a coarser level only beyond distance + hysteresis and back to a finer
+  /// one only within distance - hysteresis, so a camera hovering at a boundary does not make
+  /// it switch back and forth. m, [0, 1e6].
+  double hysteresis_m = 5.0;
+  /// Going to a coarser level, the dropped levels' modal state fades to zero over this time
+  /// (simulated s) before they stop, so nothing jumps. s, [0, 60]; 0 = at once.
+  double blend_s = 1.0;
+  /// Wind lattice points per axis (as [sim] wind_lattice, which caps them) while a tree steps
+  /// only its trunk and first-order branches, or only its trunk: a far tree needs the wind's
+  /// large structures alone, and sampling the wind field is most of a trunk-only tree's cost.
+  /// [2, 16].
+  int branches_wind_lattice = 3;
+  int trunk_wind_lattice = 2;
+};
+/// Checks ranges and order (InputError naming the field).
+void validate_lod(const SceneLodDesc& lod);
+
 /// One tree of a scene description.
 struct SceneTreeDesc {
   std::string species;   ///< preset name or tree file path (for messages and export extras)
@@ -28,6 +66,8 @@ struct SceneTreeDesc {
   /// Instances holding the same pointer share its models, as instances of one species and
   /// seed do. Null: grown from params and seed.
   std::shared_ptr<const Tree> tree;
+  /// Sway level: pinned (full, branches, trunk) or chosen by distance (automatic).
+  SwayLod sway_lod = SwayLod::automatic;
 };
 
 /// Everything a scene file says (docs/scene-format.md).
@@ -36,6 +76,7 @@ struct SceneDesc {
   WindParams wind;
   uint64_t wind_seed = 1;
   SimParams sim;
+  SceneLodDesc lod;    ///< how automatic trees choose their sway level
   std::string source;  ///< file it came from, or "preset:NAME"
 };
 
@@ -66,7 +107,9 @@ class Scene {
   size_t tree_count() const;
   /// Rest geometry of tree i (instances of one species and seed share it).
   const Tree& tree(size_t i) const;
-  /// Current pose of tree i, in the tree's own frame (trunk base at the origin).
+  /// Current pose of tree i, in the tree's own frame (trunk base at the origin), every segment
+  /// current (levels the sway LOD dropped are completed rigidly on their parents on the first
+  /// call after a step; thread-safe).
   const Pose& pose(size_t i) const;
   /// Tree i's frame to world (translation by position, rotation by yaw).
   Mat4 instance_matrix(size_t i) const;
@@ -76,10 +119,41 @@ class Scene {
   /// The first natural sway frequency of tree i's trunk from its modal model (beam solver;
   /// 0 for the paper solver, which has no natural frequency), Hz.
   double trunk_frequency_hz(size_t i) const;
+  // --- Sway LOD (docs/physics.md "Sway LOD") ---
+  /// Sets the point (world, m) from which `automatic` trees measure their distance; it takes
+  /// effect at the next step() (the level is chosen once per step, before it, so the levels
+  /// depend only on the scene, the pinned levels and the sequence of viewpoints set between
+  /// steps: the camera path). Without a viewpoint (the default) automatic trees are `full`.
+  /// Non-finite coordinates are an InputError.
+  void set_viewpoint(Vec3 eye);
+  /// Forgets the viewpoint: automatic trees go back to `full` (from the next step).
+  void clear_viewpoint();
+  bool has_viewpoint() const;
+  Vec3 viewpoint() const;
+  /// The level tree i simulates now (full, branches or trunk; never automatic). While a
+  /// coarser level fades in (SceneLodDesc::blend_s) this is already the coarser one.
+  SwayLod sway_lod(size_t i) const;
+  /// Segments of tree i the beam solver steps now (its simulated levels, and levels still
+  /// fading out); the paper solver: all of them.
+  size_t simulated_segments(size_t i) const;
+  /// Segments stepped by the last step() (summed over its sub-steps' mean), and trees per
+  /// level after it (index: SwayLod full, branches, trunk).
+  size_t last_step_segments() const;
+  std::array<size_t, 3> sway_lod_counts() const;
+  /// Tree i's pose with only the simulated segments current (no completion work): the trunk
+  /// (skeleton branch 0) is current at every level, the first-order branches at `branches`
+  /// and finer. For far trees drawn as impostors bent by their trunk. pose(i) instead
+  /// completes the dropped levels (rigid on their parents) the first time it is called after
+  /// a step, a few nanoseconds a segment; both are safe to call from several threads.
+  const Pose& simulated_pose(size_t i) const;
+
   /// Number of distinct tree templates (species x seed) the instances share.
   size_t template_count() const;
   /// Bytes held by the simulation: shared models + per-instance state.
   size_t memory_bytes() const;
+  /// The per-instance part of memory_bytes() (solver and leaf state, poses, wind lattices),
+  /// summed over the instances.
+  size_t instance_memory_bytes() const;
 
  private:
   struct Impl;

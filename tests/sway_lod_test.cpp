@@ -178,3 +178,157 @@ TEST(SwayLod, LevelsAndPosesRepeatForACameraPathAtAnyThreadCountAndSimdLevel) {
 }
 
 }  // namespace
+
+namespace {
+
+struct TopSway {
+  double rms = 0.0;        // RMS of the top's horizontal displacement, m
+  double rms_trunk = 0.0;  // of the trunk's tip (skeleton branch 0's last segment)
+  std::vector<double> series;  // the trunk tip's x (along the wind's mean direction, +x)
+};
+
+// One tree, pinned to `lod`, in a Beaufort 6 field wind; `seconds` after a 5 s warm-up.
+TopSway top_sway(const std::string& preset, SwayLod lod, double seconds) {
+  SceneDesc d;
+  d.trees.push_back(tree_of(preset, 1, Vec3(0.0f), lod));
+  apply_beaufort(d.wind, 6);
+  d.wind_seed = 5;
+  d.sim.leaf_dynamics = false;  // the leaves' drag loads the wood either way
+  Scene s(d);
+  const Skeleton& sk = s.tree(0).skeleton;
+  const size_t top = top_segment(sk);
+  const size_t trunk_tip = size_t(sk.branches[0].first_segment + sk.branches[0].segment_count - 1);
+  const double dt = 1.0 / 30.0;
+  for (int k = 0; k < 150; ++k) s.step(dt, 1);
+  TopSway r;
+  const int n = int(std::lround(seconds / dt));
+  double ss = 0.0, st = 0.0;
+  for (int k = 0; k < n; ++k) {
+    s.step(dt, 1);
+    const Pose& p = s.pose(0);
+    const Vec3 d_top = tip_displacement(sk, p, top), d_tr = tip_displacement(sk, p, trunk_tip);
+    const double h = std::hypot(double(d_top.x), double(d_top.y)), ht = std::hypot(double(d_tr.x), double(d_tr.y));
+    ss += h * h, st += ht * ht;
+    r.series.push_back(double(d_tr.x));
+  }
+  r.rms = std::sqrt(ss / n);
+  r.rms_trunk = std::sqrt(st / n);
+  return r;
+}
+
+// The bound (docs/physics.md "Sway LOD"): at `branches` and `trunk` the trunk's tip sways with
+// an RMS within 15 % of the full model's, correlated at least 0.85 (spruce) and 0.7 (oak, whose
+// short trunk carries the whole crown) with it (measured: spruce -9 / -10 %, 0.93 / 0.92; oak
+// -8 / -6 %, 0.72 / 0.76; most of the difference is the coarser wind lattice
+// of the coarse levels, 3^3 instead of 4^3: with the full lattice spruce is within 5.5 %,
+// correlation 0.996). For the spruce the top is the trunk's leader; an oak's top is a twig of
+// the crown, which at the coarse levels rides rigidly and moves far less (printed, not bounded).
+TEST(SwayLod, CoarseLevelsMoveTheTrunkAsTheFullModelDoes) {
+  const double seconds = sanitized() ? 30.0 : 60.0;
+  for (const char* preset : {"spruce", "oak"}) {
+    const TopSway full = top_sway(preset, SwayLod::full, seconds);
+    for (SwayLod lod : {SwayLod::branches, SwayLod::trunk}) {
+      const TopSway c = top_sway(preset, lod, seconds);
+      // Correlation of the along-x top displacement with the full model's.
+      double sxy = 0.0, sxx = 0.0, syy = 0.0, mx = 0.0, my = 0.0;
+      const size_t n = full.series.size();
+      for (size_t k = 0; k < n; ++k) mx += full.series[k], my += c.series[k];
+      mx /= double(n), my /= double(n);
+      for (size_t k = 0; k < n; ++k) {
+        const double a = full.series[k] - mx, b = c.series[k] - my;
+        sxy += a * b, sxx += a * a, syy += b * b;
+      }
+      const double corr = sxy / std::sqrt(sxx * syy);
+      std::printf("[sway lod] %s, Beaufort 6, %.0f s: top RMS full %.4f m, %s %.4f m (%+.1f %%); trunk tip RMS "
+                  "%.4f / %.4f m (%+.1f %%); trunk tip correlation %.3f\n",
+                  preset, seconds, full.rms, sway_lod_name(lod), c.rms, 100.0 * (c.rms / full.rms - 1.0), full.rms_trunk,
+                  c.rms_trunk, 100.0 * (c.rms_trunk / full.rms_trunk - 1.0), corr);
+      EXPECT_NEAR(c.rms_trunk / full.rms_trunk, 1.0, 0.15) << preset << " at " << sway_lod_name(lod);
+      EXPECT_GE(corr, std::string(preset) == "oak" ? 0.7 : 0.85) << preset << " at " << sway_lod_name(lod);
+    }
+  }
+}
+
+}  // namespace
+
+namespace {
+
+struct SwitchRun {
+  double max_step = 0.0;     // largest per-step move of any segment tip, m
+  double max_at_switch = 0.0;  // the same within 1.5 blend times after a level change
+  double max_disp = 0.0;     // largest displacement of any tip from rest, m
+  double max_leaf_step = 0.0;  // largest per-step turn of a leaf, rad
+  int switches = 0;
+};
+
+// A pine in a Beaufort 6 wind, leaves fluttering; the eye near (full), then far (trunk), near,
+// middle (branches), far, near, 2.5 s each. With `switching` false the eye stays near.
+SwitchRun switch_run(bool switching, double blend_s) {
+  SceneDesc d;
+  d.trees.push_back(tree_of("pine", 2, Vec3(0.0f)));
+  apply_beaufort(d.wind, 6);
+  d.wind_seed = 9;
+  d.lod.blend_s = blend_s;
+  Scene s(d);
+  const Skeleton& sk = s.tree(0).skeleton;
+  const double dt = 1.0 / 30.0;
+  const float where[6] = {10.0f, 500.0f, 10.0f, 100.0f, 500.0f, 10.0f};
+  std::vector<Vec3> prev(sk.size());
+  std::vector<Quat> prev_leaf;
+  SwitchRun r;
+  double since_switch = 1e9;
+  SwayLod last = SwayLod::full;
+  const int per = 75;
+  for (int k = 0; k < 6 * per; ++k) {
+    s.set_viewpoint(Vec3(switching ? where[k / per] : 10.0f, 0.0f, 1.7f));
+    s.step(dt, 1);
+    if (s.sway_lod(0) != last) since_switch = 0.0, ++r.switches, last = s.sway_lod(0);
+    const Pose& p = s.pose(0);
+    double m = 0.0, ml = 0.0;
+    for (size_t i = 0; i < sk.size(); ++i) {
+      const Vec3 tip = segment_tip(sk, p, i);
+      if (k > 0) m = std::max(m, double(glm::length(tip - prev[i])));
+      r.max_disp = std::max(r.max_disp, double(glm::length(tip - sk.tip(i))));
+      prev[i] = tip;
+    }
+    if (k > 0)
+      for (size_t l = 0; l < p.leaf_rotation.size(); ++l) {
+        const float c = std::min(1.0f, std::abs(glm::dot(p.leaf_rotation[l], prev_leaf[l])));
+        ml = std::max(ml, 2.0 * std::acos(double(c)));
+      }
+    prev_leaf = p.leaf_rotation;
+    if (k >= 30) {  // past the start from rest
+      r.max_step = std::max(r.max_step, m);
+      r.max_leaf_step = std::max(r.max_leaf_step, ml);
+      if (since_switch <= 1.5 * std::max(blend_s, dt)) r.max_at_switch = std::max(r.max_at_switch, m);
+    }
+    since_switch += dt;
+  }
+  return r;
+}
+
+// The bound, derived (docs/physics.md "Sway LOD"): going finer, the new levels start at rest
+// on their parents, where they were drawn, so a step moves them no more than the sway does;
+// going coarser, the fade scales the dropped levels' state by s(x - dt/T) / s(x) a step
+// (smoothstep s, blend time T), which moves a tip by at most max|s'| dt / T = 1.5 dt / T of
+// its deflection. So the largest per-step move at a switch stays within the largest per-step
+// move of the tree swaying at full detail (M, here with 25 % for another stretch of wind)
+// plus 1.5 dt / T of its largest deflection D. Dropping at once (T = 0) breaks it.
+TEST(SwayLod, SwitchingLevelsMovesNothingMoreThanTheSwayDoes) {
+  const double dt = 1.0 / 30.0, blend = 1.0;
+  const SwitchRun ref = switch_run(false, blend);
+  const SwitchRun sw = switch_run(true, blend);
+  const SwitchRun hard = switch_run(true, 0.0);
+  const double bound = 1.25 * ref.max_step + 1.5 * dt / blend * ref.max_disp;
+  std::printf("[sway lod] pine, Beaufort 6: largest per-step tip move at full detail %.4f m (largest deflection "
+              "%.3f m); at %d switches with a %.1f s blend %.4f m (bound %.4f m), dropped at once %.4f m; largest "
+              "per-step leaf turn %.3f rad at full, %.3f rad with switches, %.3f rad dropped at once\n",
+              ref.max_step, ref.max_disp, sw.switches, blend, sw.max_at_switch, bound, hard.max_at_switch,
+              ref.max_leaf_step, sw.max_leaf_step, hard.max_leaf_step);
+  EXPECT_EQ(sw.switches, 5);
+  EXPECT_LE(sw.max_at_switch, bound);
+  EXPECT_LE(sw.max_leaf_step, 1.25 * ref.max_leaf_step);
+  EXPECT_GT(hard.max_at_switch, bound) << "the test cannot tell a jump from a fade";
+}
+
+}  // namespace

@@ -675,6 +675,12 @@ void BeamSolver::set_simulated_levels(int levels, double blend_s) {
   update_lattice();
 }
 
+float BeamSolver::fade_factor() const {
+  if (!(fade_left_ > 0.0)) return 1.0f;
+  const double x = fade_left_ / fade_total_;
+  return static_cast<float>(x * x * (3.0 - 2.0 * x));
+}
+
 void BeamSolver::complete_pose() {
   if (pose_complete_) return;
   const auto& rs = model_->rigid_segments();

@@ -192,6 +192,9 @@ class BeamSolver final : public TreeSolver {
   /// The factor the last step scaled the fading levels' state by (1 when none fades; 0 on
   /// the step they stopped).
   float last_fade_ratio() const { return last_fade_ratio_; }
+  /// How much of the fading levels' motion is left: smoothstep of the share of the blend
+  /// left (1 when none fades).
+  float fade_factor() const;
   /// Whether every segment's pose is current (no dropped level, or complete_pose ran).
   bool pose_complete() const { return pose_complete_; }
   /// Poses the dropped levels rigidly on their parents (a quaternion product a segment).

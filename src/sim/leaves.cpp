@@ -137,12 +137,6 @@ void LeafSolver::step(double t_end, double dt, const WindLattice& lattice, Pose&
   }
 }
 
-void LeafSolver::scale_state(float factor) {
-  for (LeafStateBlock& b : state_)
-    for (int l = 0; l < kLanes; ++l)
-      b.flap[l] *= factor, b.twist[l] *= factor, b.flap_rate[l] *= factor, b.twist_rate[l] *= factor;
-}
-
 void LeafSolver::rest(Pose& pose) {
   for (LeafStateBlock& b : state_) b = LeafStateBlock{};
   std::fill(pose.leaf_rotation.begin(), pose.leaf_rotation.end(), Quat(1.0f, 0.0f, 0.0f, 0.0f));

@@ -64,8 +64,6 @@ class LeafSolver {
     return {b.flap[l], b.twist[l], b.flap_rate[l], b.twist_rate[l]};
   }
   size_t count() const { return model_->count(); }
-  /// Scales every leaf's angles and rates (the sway LOD's fade out).
-  void scale_state(float factor);
   /// Every leaf at rest on its segment: zero state, pose.leaf_rotation identity.
   void rest(Pose& pose);
   /// Bytes of per-instance state (16 a leaf, padded to a block).

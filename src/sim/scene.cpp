@@ -228,6 +228,7 @@ struct Scene::Impl {
     sim::BeamSolver* beam = nullptr;  // the solver, when it is the beam solver
     std::unique_ptr<PoseSync> sync = std::make_unique<PoseSync>();
     bool leaves_resting = false;  // leaf state zero and leaf_rotation identity (below full)
+    double leaf_fade_in = 1e300;  // s since the leaves resumed (their flutter fades in over blend_s)
     Vec3 position{0.0f};
     Quat yaw{1, 0, 0, 0};
     std::unique_ptr<sim::TreeSolver> solver;
@@ -394,13 +395,16 @@ struct Scene::Impl {
     in.solver->step(time, dt, sampler);
     if (!desc.sim.leaf_dynamics) return;  // leaves stay at rest on their segments
     Pose& pose = in.solver->mutable_pose();
-    // Below full detail the leaves rest on their segments (their drag still loads the wood);
-    // while the dropped levels fade out, their flutter fades with them.
+    // Below full detail the leaves rest on their segments (their drag still loads the wood).
+    // Their flutter fades out with the dropped levels and back in when the tree returns to
+    // full detail: the leaves keep their own dynamics and only what is shown is blended
+    // toward rest (a leaf settles within a step or two, so scaling its state would not fade it).
     if (in.beam && in.beam->active_levels() < templates[in.tmpl].beam->level_count()) {
       if (!in.leaves_resting) in.leaves->rest(pose);
       in.leaves_resting = true;
       return;
     }
+    if (in.leaves_resting) in.leaf_fade_in = 0.0;
     in.leaves_resting = false;
     const size_t nl = in.leaves->count();
     if (leaf_threads <= 1 || nl < 4096) {
@@ -412,7 +416,18 @@ struct Scene::Impl {
         in.leaves->step(time + dt, dt, in.solver->lattice(), pose, b * sim::kLanes, std::min(nl, e * sim::kLanes));
       });
     }
-    if (in.beam && in.beam->last_fade_ratio() < 1.0f) in.leaves->scale_state(in.beam->last_fade_ratio());
+    float shown = in.beam ? in.beam->fade_factor() : 1.0f;
+    if (in.leaf_fade_in < desc.lod.blend_s) {
+      in.leaf_fade_in += dt;
+      const double x = std::min(1.0, in.leaf_fade_in / desc.lod.blend_s);
+      shown *= static_cast<float>(x * x * (3.0 - 2.0 * x));
+    }
+    if (shown < 1.0f) {
+      for (Quat& q : pose.leaf_rotation) {
+        const float sg = q.w < 0.0f ? -shown : shown;
+        q = glm::normalize(Quat(1.0f - shown + sg * q.w, sg * q.x, sg * q.y, sg * q.z));
+      }
+    }
   }
 };
 

@@ -49,7 +49,7 @@ struct SceneLodDesc {
   /// large structures alone, and sampling the wind field is most of a trunk-only tree's cost.
   /// [2, 16].
   int branches_wind_lattice = 3;
-  int trunk_wind_lattice = 2;
+  int trunk_wind_lattice = 3;
 };
 /// Checks ranges and order (InputError naming the field).
 void validate_lod(const SceneLodDesc& lod);

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
 #include <cstdio>
 #include <string>
 #include <vector>
@@ -29,7 +30,7 @@ struct SimulateArgs {
   SceneSource src;
   WindOverrides wind;
   double duration = 60.0, dt = 1.0 / 30.0, sample_dt = 0.0, warmup = 0.0;
-  std::string csv, plot, solver;
+  std::string csv, plot, solver, viewpoint = "none";
   int threads = 0;
   int branch_tip = -1;
   bool quiet = false;
@@ -52,6 +53,28 @@ int longest_lateral(const Skeleton& s) {
     if (len > best_len) best_len = len, best = int(b);
   }
   return best;
+}
+
+// --viewpoint X,Y,Z (metres, world) or "none".
+bool parse_viewpoint(const std::string& text, Vec3& out) {
+  if (text == "none") return false;
+  double v[3];
+  size_t pos = 0;
+  for (int k = 0; k < 3; ++k) {
+    const size_t end = k < 2 ? text.find(',', pos) : text.size();
+    const std::string part = end == std::string::npos ? std::string() : text.substr(pos, end - pos);
+    char* stop = nullptr;
+    v[k] = part.empty() ? NAN : std::strtod(part.c_str(), &stop);
+    if (part.empty() || stop == nullptr || *stop != '\0' || !std::isfinite(v[k]) || std::abs(v[k]) > 1e7)
+      throw InputError("--viewpoint: \"" + text + "\" is not X,Y,Z in metres (three finite numbers within +-1e7, "
+                       "separated by commas, e.g. 0,-520,1.7) or none");
+    if (end == std::string::npos) break;
+    pos = end + 1;
+  }
+  if (std::count(text.begin(), text.end(), ',') != 2)
+    throw InputError("--viewpoint: \"" + text + "\" is not X,Y,Z in metres (three numbers separated by commas) or none");
+  out = Vec3(float(v[0]), float(v[1]), float(v[2]));
+  return true;
 }
 
 std::string level_name(size_t level) { return level == 0 ? "trunk" : "level " + std::to_string(level); }
@@ -83,7 +106,10 @@ void run(SimulateArgs& a) {
   if (!a.csv.empty()) check_writable(a.csv);
   if (!a.plot.empty()) check_writable(a.plot);
 
+  Vec3 eye(0.0f);
+  const bool has_eye = parse_viewpoint(a.viewpoint, eye);
   Scene scene(desc, a.limits);
+  if (has_eye) scene.set_viewpoint(eye);
   const int threads = resolve_threads(a.threads);
   const size_t nt = scene.tree_count();
   const Tree& t0 = scene.tree(0);
@@ -117,13 +143,16 @@ void run(SimulateArgs& a) {
   ProgressBar bar("simulate", "steps", !a.quiet);
   const size_t total_steps = warmup_steps + steps;
   const auto start = std::chrono::steady_clock::now();
+  double simulated = 0.0;  // segments stepped, summed over the steps
   for (size_t k = 1; k <= warmup_steps; ++k) {
     scene.step(a.dt, a.threads);
+    simulated += double(scene.last_step_segments());
     if (!bar.update(k, total_steps)) throw Cancelled();
   }
   sample();
   for (size_t k = 1; k <= steps; ++k) {
     scene.step(a.dt, a.threads);
+    simulated += double(scene.last_step_segments());
     if (k % every == 0) sample();
     if (!bar.update(warmup_steps + k, total_steps)) throw Cancelled();
   }
@@ -258,6 +287,19 @@ void run(SimulateArgs& a) {
               "statistics included)\n",
               double(segments) * double(total_steps) / std::max(1e-9, wall), segments, total_steps, wall,
               sway_kernel_isa(desc.sim.kernels), threads);
+  {
+    const auto counts = scene.sway_lod_counts();
+    char where[96] = "none (every automatic tree at full detail)";
+    if (has_eye) std::snprintf(where, sizeof where, "%.2f, %.2f, %.2f m", double(eye.x), double(eye.y), double(eye.z));
+    const double mean = simulated / double(std::max<size_t>(1, total_steps));
+    std::printf("sway LOD: viewpoint %s; segments simulated per step %.0f (mean) of %zu (%.1f %%); trees at full %zu, "
+                "branches %zu, trunk %zu (at the end)\n",
+                where, mean, segments, 100.0 * mean / double(std::max<size_t>(1, segments)), counts[0], counts[1],
+                counts[2]);
+    std::printf("memory: %.1f MB for the simulation (%zu tree templates shared), %.1f kB per instance (mean)\n",
+                double(scene.memory_bytes()) / 1e6, scene.template_count(),
+                double(scene.instance_memory_bytes()) / 1e3 / double(nt));
+  }
   if (!a.csv.empty()) std::printf("wrote %s\n", a.csv.c_str());
   if (!a.plot.empty()) std::printf("wrote %s\n", a.plot.c_str());
 }
@@ -282,6 +324,10 @@ RegisterCommand reg(40, [](CLI::App& root) {
       ->capture_default_str();
   c->add_option("--branch-tip", args->branch_tip,
                 "Branch of tree 0 whose tip is reported (default: the longest level-1 branch)");
+  c->add_option("--viewpoint", args->viewpoint,
+                "Eye X,Y,Z (m, world) from which sway_lod = auto trees choose their level by distance, or none "
+                "(every automatic tree at full detail)")
+      ->capture_default_str();
   c->add_flag("--quiet,-q", args->quiet, "No progress bar or header line");
   add_limit_options(c, args->limits);
   c->add_option("--max-duration", args->limits.max_duration_s, "Longest simulated time allowed, s")

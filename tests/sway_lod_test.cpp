@@ -332,3 +332,61 @@ TEST(SwayLod, SwitchingLevelsMovesNothingMoreThanTheSwayDoes) {
 }
 
 }  // namespace
+
+namespace {
+
+// scenes/forest-10k.toml (30 x 30 under the sanitizers): four species drawn by weight, three
+// variants each, loads, steps with the eye at its southern edge, and holds little per tree.
+TEST(SwayLod, TenThousandTreeMixedForestLoadsAndSteps) {
+  std::string text;
+  {
+    FILE* f = std::fopen(TREESWAY_SOURCE_DIR "/scenes/forest-10k.toml", "rb");
+    ASSERT_NE(f, nullptr);
+    char buf[4096];
+    size_t n;
+    while ((n = std::fread(buf, 1, sizeof buf, f)) > 0) text.append(buf, n);
+    std::fclose(f);
+  }
+  const int side = sanitized() ? 30 : 100;
+  if (side != 100) {
+    for (const char* key : {"rows = 100", "columns = 100"}) {
+      const size_t at = text.find(key);
+      ASSERT_NE(at, std::string::npos);
+      text.replace(at, std::string(key).size(), std::string(key).substr(0, std::string(key).size() - 3) + std::to_string(side));
+    }
+  }
+  const std::string path = ::testing::TempDir() + "forest-lod-test.toml";
+  {
+    FILE* f = std::fopen(path.c_str(), "wb");
+    ASSERT_NE(f, nullptr);
+    std::fwrite(text.data(), 1, text.size(), f);
+    std::fclose(f);
+  }
+  const SceneDesc d = load_scene_file(path);
+  ASSERT_EQ(d.trees.size(), size_t(side * side));
+  int per[4] = {0, 0, 0, 0};
+  const char* names[4] = {"spruce", "pine", "birch", "oak"};
+  for (const SceneTreeDesc& t : d.trees)
+    for (int k = 0; k < 4; ++k) per[k] += t.species == names[k];
+  EXPECT_EQ(per[0] + per[1] + per[2] + per[3], side * side);
+  for (int k = 0; k < 4; ++k) EXPECT_GT(per[k], side * side / 20) << names[k];  // weights 3 : 3 : 2 : 1
+  EXPECT_GT(per[0], per[3]);
+  Scene s(d);
+  EXPECT_EQ(s.template_count(), 12u);  // 4 species x 3 variants
+  s.set_viewpoint(Vec3(0.0f, -0.5f * 10.0f * float(side) - 15.0f, 1.7f));
+  s.step(1.0 / 30.0, 2);
+  const auto counts = s.sway_lod_counts();
+  size_t total = 0;
+  for (size_t i = 0; i < s.tree_count(); ++i) total += s.tree(i).skeleton.size();
+  std::printf("[sway lod] %d trees: %zu full, %zu branches, %zu trunk; %zu of %zu segments stepped; %.1f MB in all, "
+              "%.1f kB per instance\n",
+              side * side, counts[0], counts[1], counts[2], s.last_step_segments(), total, double(s.memory_bytes()) / 1e6,
+              double(s.instance_memory_bytes()) / 1e3 / double(s.tree_count()));
+  EXPECT_GT(counts[0], 0u);
+  EXPECT_GT(counts[1], 0u);
+  EXPECT_GT(counts[2], counts[0] + counts[1]);
+  EXPECT_LT(s.last_step_segments(), total / 5);
+  for (size_t i = 0; i < s.tree_count(); ++i) ASSERT_TRUE(std::isfinite(s.simulated_pose(i).base.back().x));
+}
+
+}  // namespace

@@ -616,12 +616,18 @@ void add_lane_mat3(float (&f)[9][kLanes], int l, const Mat3& m) {
 }
 }  // namespace
 
-BeamSolver::BeamSolver(std::shared_ptr<const BeamModel> model, const Tree& tree, const SwayKernels& kernels)
+BeamSolver::BeamSolver(std::shared_ptr<const BeamModel> model, const Tree& tree, const SwayKernels& kernels,
+                       bool leaf_rotations)
     : model_(std::move(model)), kernels_(&kernels) {
   TREESWAY_CHECK(model_->segment_count() == tree.skeleton.size(), "model and tree differ");
   state_.assign(model_->lane_groups().size(), BeamLaneState{});
   load_.assign(model_->lane_groups().size(), BeamLaneLoads{});
-  pose_ = Pose::rest(tree);
+  if (leaf_rotations) {
+    pose_ = Pose::rest(tree);
+  } else {
+    pose_.rotation = tree.skeleton.rotation;
+    pose_.base = tree.skeleton.base;
+  }
   lattice_.setup(model_->box_lo(), model_->box_hi(), model_->lattice_n());
   target_levels_ = active_levels_ = model_->level_count();
   lattice_full_ = lattice_branches_ = lattice_trunk_ = model_->lattice_n();
@@ -644,9 +650,21 @@ void BeamSolver::update_lattice() {
 }
 
 void BeamSolver::zero_levels(int l0, int l1) {
+  // State and loads are held for the active levels only (a prefix of the groups): a forest of
+  // trunk-only trees keeps one group's state a tree. Raising the levels adds zeroed groups.
   const auto& lv = model_->level_groups();
-  for (int l = std::max(l0, 0); l < l1 && l < int(lv.size()); ++l)
-    for (int32_t g = lv[size_t(l)].first; g < lv[size_t(l)].second; ++g) state_[size_t(g)] = {}, load_[size_t(g)] = {};
+  const size_t keep = size_t(lv[size_t(std::clamp(l0, 1, int(lv.size())) - 1)].second);
+  const size_t need = size_t(lv[size_t(std::clamp(l1, 1, int(lv.size())) - 1)].second);
+  if (need > state_.size()) {  // up: the new levels start at rest
+    state_.resize(need, BeamLaneState{});
+    load_.resize(need, BeamLaneLoads{});
+    for (size_t g = keep; g < need; ++g) state_[g] = {}, load_[g] = {};
+  } else {  // down: the dropped levels' memory is released
+    state_.resize(keep);
+    load_.resize(keep);
+    state_.shrink_to_fit();
+    load_.shrink_to_fit();
+  }
 }
 
 void BeamSolver::set_simulated_levels(int levels, double blend_s) {
@@ -787,6 +805,7 @@ void BeamSolver::pose_groups(int32_t g0, int32_t g1, double dt) {
 
 BranchState BeamSolver::branch_state(size_t b) const {
   const int32_t s = model_->branch_slots().at(b);
+  if (size_t(s / kLanes) >= state_.size()) return {};  // a level the sway LOD dropped: at rest
   const BeamLaneState& S = state_[size_t(s / kLanes)];
   const int l = s % kLanes;
   return {{S.q[0][l], S.q[1][l], S.q[2][l], S.q[3][l]}, {S.v[0][l], S.v[1][l], S.v[2][l], S.v[3][l]}};
@@ -815,6 +834,7 @@ void BeamSolver::add_external_loads() {
         phi[j] = p0 * (2 * u - 1) * (u - 1) + pm * 4 * u * (1 - u) + p1 * u * (2 * u - 1);
       }
       const int32_t slot = model_->branch_slots()[b];
+      if (size_t(slot / kLanes) >= load_.size()) continue;  // on a level the sway LOD dropped
       BeamLaneLoads& ld = load_[size_t(slot / kLanes)];
       const int l = slot % kLanes;
       const float Fx = glm::dot(e.force, ex), Fy = glm::dot(e.force, ey);
@@ -895,6 +915,7 @@ void BeamSolver::solve_static(double t, const WindSampler& wind, int iterations)
     pose_and_loads();
     for (size_t b = 0; b < brs.size(); ++b) {
       const int32_t s = slots[b];
+      if (size_t(s / kLanes) >= state_.size()) continue;  // dropped by the sway LOD
       BeamLaneState& S = state_[size_t(s / kLanes)];
       const BeamLaneLoads& L = load_[size_t(s / kLanes)];
       const int l = s % kLanes;

@@ -78,9 +78,9 @@ LeafModel::LeafModel(const Tree& tree, const SimParams& sim, double loop_period)
   }
 }
 
-LeafSolver::LeafSolver(std::shared_ptr<const LeafModel> model, const SwayKernels& kernels)
+LeafSolver::LeafSolver(std::shared_ptr<const LeafModel> model, const SwayKernels& kernels, bool allocate)
     : model_(std::move(model)), kernels_(&kernels) {
-  state_.assign(model_->blocks().size(), LeafStateBlock{});
+  if (allocate) state_.assign(model_->blocks().size(), LeafStateBlock{});
 }
 
 void LeafSolver::step(double t_end, double dt, const WindLattice& lattice, Pose& pose, size_t begin, size_t end) {
@@ -88,6 +88,7 @@ void LeafSolver::step(double t_end, double dt, const WindLattice& lattice, Pose&
   if (begin == end) return;
   LeafKernelArgs a;
   a.blocks = model_->blocks().data();
+  if (state_.empty()) ensure_state();  // after rest(); the scene does this before splitting ranges
   a.state = state_.data();
   a.rot = &pose.rotation.data()->x;  // GLM_FORCE_XYZW_ONLY: x, y, z, w
   a.base = &pose.base.data()->x;
@@ -138,8 +139,13 @@ void LeafSolver::step(double t_end, double dt, const WindLattice& lattice, Pose&
 }
 
 void LeafSolver::rest(Pose& pose) {
-  for (LeafStateBlock& b : state_) b = LeafStateBlock{};
-  std::fill(pose.leaf_rotation.begin(), pose.leaf_rotation.end(), Quat(1.0f, 0.0f, 0.0f, 0.0f));
+  std::vector<LeafStateBlock>().swap(state_);
+  std::vector<Quat>().swap(pose.leaf_rotation);
+}
+
+void LeafSolver::ensure_state() {
+  const size_t blocks = model_->blocks().size();
+  if (state_.size() != blocks) state_.assign(blocks, LeafStateBlock{});
 }
 
 }  // namespace treesway::sim

@@ -50,8 +50,9 @@ struct LeafState {
 class LeafSolver {
  public:
   /// `kernels`: the SIMD level to run (sway_kernels; all give the same bits).
+  /// `allocate` false: no state until ensure_state() (or the first step).
   explicit LeafSolver(std::shared_ptr<const LeafModel> model,
-                      const SwayKernels& kernels = sway_kernels(SimdLevel::Avx512));
+                      const SwayKernels& kernels = sway_kernels(SimdLevel::Avx512), bool allocate = true);
   /// Advances leaves [begin, end) over dt ending at time t_end, on the segment frames of
   /// `pose` and the wind in `lattice`; writes pose.leaf_rotation. Thread-safe for disjoint ranges.
   void step(double t_end, double dt, const WindLattice& lattice, Pose& pose, size_t begin, size_t end);
@@ -64,8 +65,11 @@ class LeafSolver {
     return {b.flap[l], b.twist[l], b.flap_rate[l], b.twist_rate[l]};
   }
   size_t count() const { return model_->count(); }
-  /// Every leaf at rest on its segment: zero state, pose.leaf_rotation identity.
+  /// Every leaf at rest on its segment, holding no memory: the state released, and
+  /// pose.leaf_rotation emptied (empty = every leaf at rest, Pose). ensure_state() before
+  /// the next step (not thread-safe; step() itself does not allocate).
   void rest(Pose& pose);
+  void ensure_state();
   /// Bytes of per-instance state (16 a leaf, padded to a block).
   size_t bytes() const { return state_.size() * sizeof(LeafStateBlock); }
 

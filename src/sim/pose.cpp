@@ -35,7 +35,8 @@ Mat4 leaf_world_matrix(const Tree& tree, const Pose& pose, size_t i) {
   const auto s = static_cast<size_t>(tree.leaves.segment[i]);
   const Mat4 seg = glm::translate(Mat4(1.0f), pose.base[s]) * glm::mat4_cast(pose.rotation[s]);
   const Mat4 local = glm::translate(Mat4(1.0f), tree.leaves.position[i]) *
-                     glm::mat4_cast(tree.leaves.rotation[i] * pose.leaf_rotation[i]) *
+                     glm::mat4_cast(i < pose.leaf_rotation.size() ? tree.leaves.rotation[i] * pose.leaf_rotation[i]
+                                                                  : tree.leaves.rotation[i]) *
                      glm::scale(Mat4(1.0f), Vec3(tree.leaves.size[i]));
   return seg * local;
 }

@@ -132,8 +132,18 @@ SceneDesc load_scene_file(const std::string& path, const Limits& limits) {
     // N trees on a jittered grid: rows x columns cells of `spacing` metres, each tree moved by
     // up to jitter * spacing / 2 and turned at random; `variants` distinct seeds are shared
     // among the trees (instances share a template, so memory grows with variants, not count).
-    const SpeciesRef sp = read_species(*f, dir, "[forest]");
-    const TreeParams& params = params_of(sp, f->where(sp.is_file ? "file" : "preset"));
+    // One species (preset / file) or a weighted list ([[forest.species]]), drawn per tree
+    // from its own random stream, so a one-species forest keeps its layout.
+    struct ForestSpecies {
+      SpeciesRef ref;
+      const TreeParams* params = nullptr;
+      double weight = 1.0;
+      int variants = 0;
+      SwayLod lod = SwayLod::automatic;
+      int planted = 0;
+    };
+    std::vector<ForestSpecies> kinds;
+    auto list = f->tables("species");
     const int rows = f->integer("rows", 4, 1, 10000), cols = f->integer("columns", 4, 1, 10000);
     const double spacing = f->number("spacing", 8.0, 0.01, 1e4, "m");
     const double jitter = f->number("jitter", 0.5, 0.0, 1.0);
@@ -142,24 +152,56 @@ SceneDesc load_scene_file(const std::string& path, const Limits& limits) {
     const int variants = f->integer("variants", 3, 1, 1000);
     const bool random_yaw = f->boolean("random_yaw", true);
     const SwayLod forest_lod = read_sway_lod(*f);
+    if (list.empty()) {
+      ForestSpecies k;
+      k.ref = read_species(*f, dir, "[forest]");
+      k.params = &params_of(k.ref, f->where(k.ref.is_file ? "file" : "preset"));
+      k.variants = variants;
+      k.lod = forest_lod;
+      kinds.push_back(k);
+    } else {
+      if (f->has("preset") || f->has("file"))
+        throw InputError(f->where(f->has("preset") ? "preset" : "file"),
+                         "[forest] takes either preset / file or a [[forest.species]] list, not both");
+      for (auto& st : list) {
+        ForestSpecies k;
+        k.ref = read_species(st, dir, "[[forest.species]]");
+        k.params = &params_of(k.ref, st.where(k.ref.is_file ? "file" : "preset"));
+        k.weight = st.number("weight", 1.0, 1e-6, 1e6);
+        k.variants = st.integer("variants", variants, 1, 1000);
+        k.lod = st.has("sway_lod") ? read_sway_lod(st) : forest_lod;
+        st.finish();
+        kinds.push_back(k);
+      }
+    }
     if (size_t(rows) * size_t(cols) + d.trees.size() > limits.max_trees)
       throw InputError(f->where("rows"), "the forest has " + std::to_string(size_t(rows) * size_t(cols)) +
                                              " trees; at most " + std::to_string(limits.max_trees) +
                                              " are allowed (--max-trees)");
     f->finish();
-    Pcg32 rng(mix_seed(seed, 0xF0));
+    double total_weight = 0.0;
+    for (const auto& k : kinds) total_weight += k.weight;
+    Pcg32 rng(mix_seed(seed, 0xF0)), pick(mix_seed(seed, 0xF1));
     const double x0 = -0.5 * spacing * (cols - 1), y0 = -0.5 * spacing * (rows - 1);
+    d.trees.reserve(d.trees.size() + size_t(rows) * size_t(cols));
     for (int r = 0; r < rows; ++r)
       for (int c = 0; c < cols; ++c) {
+        size_t ki = 0;
+        if (kinds.size() > 1) {
+          double u = double(pick.uniform(0.0f, 1.0f)) * total_weight;
+          while (ki + 1 < kinds.size() && u >= kinds[ki].weight) u -= kinds[ki].weight, ++ki;
+        }
+        ForestSpecies& k = kinds[ki];
         SceneTreeDesc td;
-        td.species = sp.label;
-        td.params = params;
-        const int k = r * cols + c;
-        td.seed = seed + uint64_t(k % variants);
+        td.species = k.ref.label;
+        td.params = *k.params;
+        // One species: variants by grid index, as always; a list: by the species' own count.
+        const int idx = kinds.size() > 1 ? k.planted++ : r * cols + c;
+        td.seed = seed + uint64_t(idx % k.variants);
         const double jx = 0.5 * jitter * spacing * rng.symmetric(), jy = 0.5 * jitter * spacing * rng.symmetric();
         td.position = origin + Vec3(float(x0 + c * spacing + jx), float(y0 + r * spacing + jy), 0.0f);
         td.yaw_deg = random_yaw ? rng.uniform(0.0f, 360.0f) : 0.0f;
-        td.sway_lod = forest_lod;
+        td.sway_lod = k.lod;
         d.trees.push_back(std::move(td));
       }
   }
@@ -332,14 +374,21 @@ struct Scene::Impl {
       in.yaw = angle_axis(static_cast<float>(radians(td.yaw_deg)), kUp);
       const Template& tp = templates[ti];
       if (tp.beam) {
-        auto beam = std::make_unique<sim::BeamSolver>(tp.beam, *tp.tree, kernels);
+        auto beam = std::make_unique<sim::BeamSolver>(tp.beam, *tp.tree, kernels, /*leaf_rotations=*/false);
         beam->set_lod_lattices(desc.lod.branches_wind_lattice, desc.lod.trunk_wind_lattice);
         in.beam = beam.get();
         in.solver = std::move(beam);
       } else {
         in.solver = std::make_unique<sim::PaperSolver>(tp.paper, *tp.tree);
       }
-      in.leaves = std::make_unique<sim::LeafSolver>(tp.leaves, kernels);
+      in.leaves = std::make_unique<sim::LeafSolver>(tp.leaves, kernels, /*allocate=*/in.beam == nullptr);
+      if (in.beam) {
+        // Leaf memory is taken when the leaves first move (full detail): a big forest whose
+        // far trees never reach full detail holds none for them.
+        in.leaves->rest(in.solver->mutable_pose());
+        in.leaves_resting = true;
+        in.leaf_fade_in = 1e300;
+      }
       if (td.sway_lod != SwayLod::automatic) {
         in.pinned = td.sway_lod;
         apply_level(in, td.sway_lod);
@@ -393,20 +442,23 @@ struct Scene::Impl {
     };
     in.solver->set_threads(leaf_threads);
     in.solver->step(time, dt, sampler);
-    if (!desc.sim.leaf_dynamics) return;  // leaves stay at rest on their segments
     Pose& pose = in.solver->mutable_pose();
-    // Below full detail the leaves rest on their segments (their drag still loads the wood).
-    // Their flutter fades out with the dropped levels and back in when the tree returns to
-    // full detail: the leaves keep their own dynamics and only what is shown is blended
-    // toward rest (a leaf settles within a step or two, so scaling its state would not fade it).
+    // Below full detail the leaves rest on their segments (their drag still loads the wood),
+    // and hold no memory: no state, an empty leaf_rotation (= every leaf at rest). Their
+    // flutter fades out with the dropped levels and back in when the tree returns to full
+    // detail: the leaves keep their own dynamics and only what is shown is blended toward
+    // rest (a leaf settles within a step or two, so scaling its state would not fade it).
     if (in.beam && in.beam->active_levels() < templates[in.tmpl].beam->level_count()) {
       if (!in.leaves_resting) in.leaves->rest(pose);
       in.leaves_resting = true;
       return;
     }
-    if (in.leaves_resting) in.leaf_fade_in = 0.0;
-    in.leaves_resting = false;
     const size_t nl = in.leaves->count();
+    if (pose.leaf_rotation.size() != nl) pose.leaf_rotation.assign(nl, Quat(1.0f, 0.0f, 0.0f, 0.0f));
+    if (!desc.sim.leaf_dynamics) return;  // leaves stay at rest on their segments
+    in.leaves->ensure_state();
+    if (in.leaves_resting && steps > 0) in.leaf_fade_in = 0.0;  // not at the start: from rest anyway
+    in.leaves_resting = false;
     if (leaf_threads <= 1 || nl < 4096) {
       in.leaves->step(time + dt, dt, in.solver->lattice(), pose);
     } else {
@@ -530,7 +582,7 @@ size_t Scene::instance_memory_bytes() const {
   size_t b = 0;
   for (const auto& in : impl_->instances) {
     b += sizeof(Impl::Instance) + sizeof(Impl::PoseSync) + in.solver->bytes() + in.leaves->bytes() +
-         in.leaves->count() * sizeof(Quat) + (in.snap[0].capacity() + in.snap[1].capacity()) * sizeof(Vec3) +
+         in.solver->pose().leaf_rotation.capacity() * sizeof(Quat) + (in.snap[0].capacity() + in.snap[1].capacity()) * sizeof(Vec3) +
          (in.world_pts.capacity() + in.world_v.capacity()) * sizeof(Vec3);
   }
   return b;

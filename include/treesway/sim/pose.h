@@ -16,7 +16,9 @@ namespace treesway {
 struct Pose {
   std::vector<Quat> rotation;       ///< per segment: orientation in the tree frame (local +z = axis)
   std::vector<Vec3> base;           ///< per segment: base position in the tree frame (m)
-  std::vector<Quat> leaf_rotation;  ///< per leaf: extra rotation in the leaf's own frame (flutter)
+  /// Per leaf: extra rotation in the leaf's own frame (flutter). Empty: every leaf at rest
+  /// (a Scene's tree below full sway detail, or before its leaves first moved).
+  std::vector<Quat> leaf_rotation;
 
   /// The rest pose of a tree (segment frames as generated, leaves unrotated).
   static Pose rest(const Tree& tree);

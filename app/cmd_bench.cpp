@@ -52,6 +52,7 @@ struct BenchOptions {
     return d;
   }
   std::vector<std::string> only;  // parts to run; empty = all
+  std::string forest_scene = "scenes/forest-10k.toml";  // for "forest-lod" (only when named)
   bool wants(const char* part) const { return only.empty() || std::find(only.begin(), only.end(), part) != only.end(); }
 };
 
@@ -243,6 +244,34 @@ void bench_sim(const BenchOptions& o) {
   }
 }
 
+// Issue 14: a 10,000-tree mixed forest with sway LOD, the eye 15 m outside the middle of its
+// southern edge (scenes/forest-10k.toml: 1 km square centred on the origin).
+void bench_forest_lod(const BenchOptions& o) {
+  std::printf("\nSway LOD forest (%s)\n", o.forest_scene.c_str());
+  const auto t0 = std::chrono::steady_clock::now();
+  Scene scene(load_scene_file(o.forest_scene));
+  const double load_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  float south = 0.0f;
+  for (size_t i = 0; i < scene.tree_count(); ++i) south = std::min(south, scene.instance_matrix(i)[3].y);
+  scene.set_viewpoint(Vec3(0.0f, south - 15.0f, 1.7f));
+  for (int k = 0; k < 45; ++k) scene.step(1.0 / 30.0, o.threads);  // past the first blend
+  for (int threads : {1, o.threads}) {
+    double segs = 0.0;
+    int steps = 0;
+    const double t = best_time(o.seconds, [&] {
+                       for (int k = 0; k < 3; ++k) scene.step(1.0 / 30.0, threads), segs += double(scene.last_step_segments()), ++steps;
+                     }) / 3.0;
+    const auto c = scene.sway_lod_counts();
+    char note[200];
+    std::snprintf(note, sizeof note, "%.0f segments/step; trees full %zu, branches %zu, trunk %zu; loaded in %.1f s, %.0f kB/instance",
+                  segs / std::max(1, steps), c[0], c[1], c[2], load_s,
+                  double(scene.instance_memory_bytes()) / 1e3 / double(scene.tree_count()));
+    char val[64];
+    std::snprintf(val, sizeof val, "%.1f steps/s", 1.0 / t);
+    row(std::to_string(scene.tree_count()) + " trees, sway LOD, " + std::to_string(threads) + " thread(s)", val, note);
+  }
+}
+
 void bench_export(const BenchOptions& o) {
   std::printf("\nAnimated glTF export\n");
   const SceneDesc desc = o.one_tree();
@@ -309,7 +338,9 @@ const RegisterCommand reg(90, [](CLI::App& root) {
   cmd->add_flag("!--no-render", opts->render, "Skip the rendering rows");
   cmd->add_option("--only", opts->only, "Run only these parts (comma-separated)")
       ->delimiter(',')
-      ->check(CLI::IsMember({"generation", "wind", "sim", "simulate-cli", "export", "render"}));
+      ->check(CLI::IsMember({"generation", "wind", "sim", "simulate-cli", "forest-lod", "export", "render"}));
+  cmd->add_option("--forest-scene", opts->forest_scene, "Scene of the forest-lod part (run only with --only forest-lod)")
+      ->capture_default_str();
   cmd->callback([opts] {
     opts->params = opts->src.load();  // a bad preset or tree file -> InputError before any timing
     opts->label = opts->src.tree_file.empty() ? (opts->src.preset.empty() ? std::string(kDefaultPreset) : opts->src.preset) : opts->src.tree_file;
@@ -318,6 +349,7 @@ const RegisterCommand reg(90, [](CLI::App& root) {
     if (opts->wants("wind")) bench_wind(*opts);
     if (opts->wants("sim")) bench_sim(*opts);
     if (opts->wants("simulate-cli")) bench_simulate_cli(*opts);
+    if (!opts->only.empty() && opts->wants("forest-lod")) bench_forest_lod(*opts);
     if (opts->wants("export")) bench_export(*opts);
 #ifdef TREESWAY_HAVE_RENDER
     if (opts->render && opts->wants("render")) bench_render(*opts);

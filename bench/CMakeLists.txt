@@ -10,6 +10,7 @@ foreach(src ${BENCHES})
   add_executable(${name} ${src})
   target_link_libraries(${name} PRIVATE treesway benchmark::benchmark_main)
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/src ${PROJECT_SOURCE_DIR}/testing)
+  target_compile_definitions(${name} PRIVATE TREESWAY_SOURCE_DIR="${PROJECT_SOURCE_DIR}")  # scenes/
   if(TREESWAY_BUILD_RENDER AND name MATCHES "render")
     target_link_libraries(${name} PRIVATE treesway_render)
   endif()

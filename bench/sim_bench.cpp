@@ -81,6 +81,29 @@ void BM_Forest200_Paper(benchmark::State& state) { scene_bench(state, SolverKind
 BENCHMARK(BM_Forest200_Beam)->ArgsProduct({{1, 2}, {0, 1}})->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_Forest200_Paper)->ArgsProduct({{1, 2}, {0, 1}})->Unit(benchmark::kMillisecond)->UseRealTime();
 
+// Issue 14: scenes/forest-10k.toml (10,000 trees of four species on a square kilometre) with
+// sway LOD, the viewpoint 15 m outside the middle of its southern edge, 1/30 s steps, leaves
+// fluttering on the full-detail trees. Counters: steps/s and the segments stepped per step.
+void BM_Forest10k_Lod(benchmark::State& state) {
+  static const SceneDesc desc = load_scene_file(TREESWAY_SOURCE_DIR "/scenes/forest-10k.toml");
+  const int threads = int(state.range(0));
+  Scene scene(desc);
+  scene.set_viewpoint(Vec3(0.0f, -515.0f, 1.7f));
+  for (int k = 0; k < 45; ++k) scene.step(1.0 / 30.0, threads);  // past the first blend
+  double segs = 0.0;
+  for (auto _ : state) {
+    scene.step(1.0 / 30.0, threads);
+    segs += double(scene.last_step_segments());
+  }
+  const auto c = scene.sway_lod_counts();
+  state.counters["steps_per_s"] = benchmark::Counter(double(state.iterations()), benchmark::Counter::kIsRate);
+  state.counters["segments_per_step"] = segs / double(std::max<int64_t>(1, state.iterations()));
+  state.counters["full"] = double(c[0]);
+  state.counters["branches"] = double(c[1]);
+  state.counters["trunk"] = double(c[2]);
+}
+BENCHMARK(BM_Forest10k_Lod)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+
 // One big tree: 1 + 70 + 70 * 70 branches of 10 segments = 49 710 segments, 3 leaves per
 // terminal-branch segment. The wind is sampled from a WindField on the lattice every step.
 struct BigTree {

@@ -395,6 +395,17 @@ struct Scene::Impl {
       }
       instances.push_back(std::move(in));
     }
+    // Leaf rotations from the start (identity) for the trees at full detail, as a pose always
+    // had them, unless that would take more than kEagerLeafBytes (a big forest: they are then
+    // allocated when a tree's leaves first move).
+    constexpr size_t kEagerLeafBytes = size_t(256) << 20;
+    size_t eager = 0;
+    for (const Instance& in : instances)
+      if (in.beam && in.level == SwayLod::full) eager += in.leaves->count() * sizeof(Quat);
+    if (eager <= kEagerLeafBytes)
+      for (Instance& in : instances)
+        if (in.beam && in.level == SwayLod::full)
+          in.solver->mutable_pose().leaf_rotation.assign(in.leaves->count(), Quat(1.0f, 0.0f, 0.0f, 0.0f));
   }
 
   void step_all(double dt, int threads);

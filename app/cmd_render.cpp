@@ -145,6 +145,7 @@ void run(const RenderArgs& a) {
   draw.skeleton = a.skeleton;
   draw.leaves = !a.no_leaves;
   draw.transparent = transparent;
+  draw.lod = a.look.lod_options();
   std::optional<CrownFill> fill;
 
   ProgressBar bar("render", "frames", !a.quiet);
@@ -177,6 +178,13 @@ void run(const RenderArgs& a) {
     std::printf("wrote %s: frames %lld..%lld of %lld, %dx%d at %g fps, %zu trees, %.1f s (%s)\n", a.output.c_str(), first, end - 1,
                 kind == OutputKind::Still ? end : total, width, height, a.fps, scene.tree_count(), secs,
                 Renderer::gl_description().c_str());
+  if (!a.quiet) {
+    const RenderStats& s = renderer.stats();
+    std::printf("last frame: %zu of %zu trees in view (full %zu, lod1 %zu, lod2 %zu, impostor %zu), %zu shadow casters, %zu draw calls, "
+                "%zu skinning matrices\n",
+                s.visible, s.trees, s.per_level[0], s.per_level[1], s.per_level[2], s.per_level[3], s.shadow_casters, s.draw_calls,
+                s.matrices);
+  }
 }
 
 RegisterCommand reg(50, [](CLI::App& root) {

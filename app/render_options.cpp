@@ -25,6 +25,16 @@ void LookOptions::add(CLI::App* cmd) {
   cmd->add_option("--leaf-texture", leaf_texture, "Leaf texture: a PNG whose alpha is the leaf's outline (default: procedural)");
   cmd->add_option("--sun-elevation", sun_elevation, "Sun height above the horizon, degrees, 5..90 (default 50)");
   cmd->add_option("--sun-azimuth", sun_azimuth, "Sun direction, degrees counter-clockwise from +x (default 225)");
+  cmd->add_option("--lod", lod, "Level of detail: auto (by each tree's projected height), full, lod1, lod2, impostor (every tree)")
+      ->capture_default_str();
+  cmd->add_option("--lod-scale", lod_scale,
+                  "Multiplies the projected heights at which trees change level (2: coarser levels twice as early), 0.05..20")
+      ->capture_default_str();
+  cmd->add_option("--lod-fade", lod_fade, "Cross-fade band between levels: factor either side of a threshold, 0 (hard) .. 1")
+      ->capture_default_str();
+  cmd->add_flag("--no-cull", no_cull, "Draw every tree, also those outside the view (for comparisons)");
+  cmd->add_option("--impostor-size", impostor_size, "Impostor atlas: pixels of a view's height, 32..2048")->capture_default_str();
+  cmd->add_option("--impostor-views", impostor_views, "Impostor atlas: views around each species, 4..16")->capture_default_str();
 }
 
 render::RendererOptions LookOptions::renderer_options(int width, int height) const {
@@ -40,7 +50,31 @@ render::RendererOptions LookOptions::renderer_options(int width, int height) con
   o.msaa_samples = msaa;
   o.shadow_map_size = shadow_map;
   if (!leaf_texture.empty()) o.leaf_texture = render::load_image_rgba(leaf_texture, "--leaf-texture");
+  require_range(impostor_size, 32, 2048, "impostor size", {"", 0, "--impostor-size"}, "pixels");
+  require_range(impostor_views, 4, 16, "impostor views", {"", 0, "--impostor-views"}, "views");
+  o.impostor_size = impostor_size;
+  o.impostor_views = impostor_views;
+  (void)lod_options();  // validated with the rest, before any work
   return o;
+}
+
+render::LodOptions LookOptions::lod_options() const {
+  render::LodOptions l;
+  const char* names[] = {"full", "lod1", "lod2", "impostor"};
+  if (lod != "auto") {
+    l.pin = -1;
+    for (int i = 0; i < 4; ++i)
+      if (lod == names[i]) l.pin = i;
+    if (l.pin < 0) throw InputError(SourceLocation{"", 0, "--lod"}, "'" + lod + "'; allowed: auto, full, lod1, lod2, impostor");
+  }
+  require_range(lod_scale, 0.05, 20.0, "level-of-detail scale", {"", 0, "--lod-scale"}, "");
+  require_range(lod_fade, 0.0, 1.0, "level-of-detail fade band", {"", 0, "--lod-fade"}, "");
+  l.lod1_px *= lod_scale;
+  l.lod2_px *= lod_scale;
+  l.impostor_px *= lod_scale;
+  l.fade = lod_fade;
+  l.cull = !no_cull;
+  return l;
 }
 
 void LookOptions::apply(render::Lighting& lighting) const {

@@ -18,7 +18,8 @@
 namespace treesway::app {
 
 /// --camera, --camera-distance, --camera-height, --camera-yaw, --camera-target-height, --fov,
-/// --orbit-period; --msaa, --shadow-map, --leaf-texture, --sun-elevation, --sun-azimuth.
+/// --orbit-period; --msaa, --shadow-map, --leaf-texture, --sun-elevation, --sun-azimuth;
+/// --lod, --lod-scale, --lod-fade, --no-cull, --impostor-size, --impostor-views.
 struct LookOptions {
   render::CameraParams camera;
   int msaa = 4;
@@ -26,7 +27,14 @@ struct LookOptions {
   std::string leaf_texture;
   float sun_elevation = std::numeric_limits<float>::quiet_NaN();
   float sun_azimuth = std::numeric_limits<float>::quiet_NaN();
+  std::string lod = "auto";  ///< auto (by projected size), full, lod1, lod2, impostor
+  float lod_scale = 1.0f;    ///< multiplies the projected heights at which trees change level
+  float lod_fade = 0.2f;
+  bool no_cull = false;
+  int impostor_size = 256, impostor_views = 8;
   void add(CLI::App* cmd);
+  /// Culling and levels of detail from --lod, --lod-scale, --lod-fade, --no-cull (InputError naming the flag).
+  render::LodOptions lod_options() const;
   /// Validates everything and loads the leaf texture (InputError naming the flag).
   render::RendererOptions renderer_options(int width, int height) const;
   void apply(render::Lighting& lighting) const;

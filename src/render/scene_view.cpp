@@ -25,7 +25,8 @@ void add_scene(Renderer& renderer, const Scene& scene, const BarkMeshOptions& ba
 }
 
 void update_poses(Renderer& renderer, const Scene& scene) {
-  for (size_t i = 0; i < scene.tree_count(); ++i) renderer.set_pose(i, scene.pose(i));
+  // No copy: render() reads the poses of the trees it draws, when it draws them.
+  renderer.set_pose_source([&scene](size_t i) -> const Pose* { return i < scene.tree_count() ? &scene.pose(i) : nullptr; });
 }
 
 }  // namespace treesway::render

@@ -15,6 +15,19 @@ mat4 frame_matrix(int i) {
 }
 )";
 
+// Fragment shaders only: the dither of the cross-fade between detail levels. Interleaved
+// gradient noise (Jimenez 2014) gives a fixed per-pixel threshold in [0, 1); a tree fading
+// between two levels draws each with a complementary range of it (v_fade: [lo, hi) kept), so
+// every pixel shows exactly one of them and nothing pops.
+inline constexpr const char* kDither = R"(
+float dither(vec2 p) { return fract(52.9829189 * fract(dot(floor(p), vec2(0.06711056, 0.00583715)))); }
+bool dithered_out(vec2 fade) {
+  if (fade.x <= 0.0 && fade.y >= 1.0) return false;
+  float d = dither(gl_FragCoord.xy);
+  return d < fade.x || d >= fade.y;
+}
+)";
+
 // Shadow lookup and the sky/sun lighting shared by bark, leaves and ground.
 inline constexpr const char* kLighting = R"(
 uniform sampler2DShadow u_shadow;
@@ -73,6 +86,7 @@ layout(location = 4) in float a_weight;
 layout(location = 5) in int a_parent;
 layout(location = 6) in int a_frame_offset;  // per tree (instance)
 layout(location = 8) in float a_sky;         // crown sky visibility (CrownLight), 0..1
+layout(location = 9) in vec2 a_fade;         // per tree: dither range [lo, hi) kept (level cross-fade)
 uniform mat4 u_view_proj;
 uniform mat4 u_light_view_proj;
 uniform float u_normal_offset;
@@ -82,7 +96,9 @@ out vec2 v_uv;
 out vec4 v_light_pos;
 out float v_sky;
 out float v_rest_z;
+flat out vec2 v_fade;
 void main() {
+  v_fade = a_fade;
   v_sky = a_sky;
   v_rest_z = a_pos.z;
   int s = int(a_segment);
@@ -107,6 +123,7 @@ in vec2 v_uv;
 in vec4 v_light_pos;
 in float v_sky;
 in float v_rest_z;
+flat in vec2 v_fade;
 uniform sampler2D u_bark;         // albedo
 uniform sampler2D u_bark_normal;  // tangent-space normal map
 uniform sampler2D u_bark_base;         // birch: the fissured base (albedo)
@@ -114,6 +131,7 @@ uniform sampler2D u_bark_base_normal;
 uniform float u_base_height;      // > 0: blend the base textures in below this height (m)
 uniform float u_specular;
 uniform int u_flat;
+uniform int u_mode;  // 0 lit; impostor bake: 1 albedo, 2 normal (tree frame) + sky, 3 depth + leafness
 out vec4 o_color;
 // Tangent frame from screen-space derivatives (Schueler 2013, "Followup: Normal Mapping
 // Without Precomputed Tangents"): no tangents need to be stored; +x along +u, +y along +v.
@@ -128,6 +146,7 @@ mat3 cotangent_frame(vec3 n, vec3 p, vec2 uv) {
 }
 
 void main() {
+  if (dithered_out(v_fade)) discard;
   if (u_flat == 1) { o_color = vec4(0.1, 0.1, 0.1, 1.0); return; }
   vec3 albedo = texture(u_bark, v_uv).rgb;
   vec3 tn = texture(u_bark_normal, v_uv).xyz * 2.0 - 1.0;
@@ -141,6 +160,9 @@ void main() {
   vec3 n0 = normalize(v_normal);
   if (!gl_FrontFacing) n0 = -n0;
   vec3 n = normalize(cotangent_frame(n0, v_world, v_uv) * tn);
+  if (u_mode == 1) { o_color = vec4(albedo, 1.0); return; }
+  if (u_mode == 2) { o_color = vec4(n * 0.5 + 0.5, v_sky); return; }
+  if (u_mode == 3) { o_color = vec4(gl_FragCoord.z, 0.0, 0.0, 1.0); return; }
   float vis = sun_visibility(v_light_pos);
   float ndl = max(dot(n, u_sun_dir), 0.0);
   vec3 view = normalize(u_eye - v_world);
@@ -156,11 +178,11 @@ layout(location = 0) in vec3 a_pos;
 layout(location = 1) in vec3 a_normal;
 layout(location = 2) in vec2 a_uv;
 layout(location = 6) in int a_frame_offset;    // per tree: advances every u_leaf_count instances
-layout(location = 7) in int a_flutter_offset;
+layout(location = 7) in int a_flutter_offset;  // < 0: no flutter (rest leaves)
+layout(location = 9) in vec2 a_fade;
 uniform samplerBuffer u_leaves;   // per leaf of the species: 3 texels rest frame, (size, sky, segment, phase), (rgb colour, 0)
 uniform samplerBuffer u_flutter;  // per leaf of every tree: flutter quaternion (x, y, z, w)
 uniform int u_leaf_count;
-uniform int u_has_flutter;
 uniform mat4 u_view_proj;
 uniform mat4 u_light_view_proj;
 uniform float u_normal_offset;
@@ -172,6 +194,7 @@ out vec3 v_color;
 out float v_sky;
 out vec3 v_tangent;
 out vec3 v_bitangent;
+flat out vec2 v_fade;
 mat3 quat_matrix(vec4 q) {
   float x = q.x, y = q.y, z = q.z, w = q.w;
   return mat3(1.0 - 2.0 * (y * y + z * z), 2.0 * (x * y + w * z), 2.0 * (x * z - w * y),
@@ -179,6 +202,7 @@ mat3 quat_matrix(vec4 q) {
               2.0 * (x * z + w * y), 2.0 * (y * z - w * x), 1.0 - 2.0 * (x * x + y * y));
 }
 void main() {
+  v_fade = a_fade;
   int leaf = gl_InstanceID % u_leaf_count;
   vec4 r0 = texelFetch(u_leaves, 5 * leaf);
   vec4 r1 = texelFetch(u_leaves, 5 * leaf + 1);
@@ -189,7 +213,7 @@ void main() {
   mat4 rest = transpose(mat4(r0, r1, r2, vec4(0.0, 0.0, 0.0, 1.0)));
   // leaf_world_matrix of sim/pose.h: skin(segment) * rest leaf frame * flutter * size.
   mat4 m = frame_matrix(a_frame_offset + int(info.z)) * rest;
-  mat3 f = u_has_flutter == 1 ? quat_matrix(texelFetch(u_flutter, a_flutter_offset + leaf)) : mat3(1.0);
+  mat3 f = a_flutter_offset >= 0 ? quat_matrix(texelFetch(u_flutter, a_flutter_offset + leaf)) : mat3(1.0);
   vec4 world = m * vec4(f * (a_pos * info.x), 1.0);
   v_world = world.xyz;
   v_normal = normalize(mat3(m) * (f * a_normal));
@@ -211,6 +235,7 @@ in vec3 v_color;
 in float v_sky;
 in vec3 v_tangent;
 in vec3 v_bitangent;
+flat in vec2 v_fade;
 uniform sampler2D u_leaf;         // RGB detail, A outline
 uniform sampler2D u_leaf_normal;  // RGB normal, A share of light let through
 uniform int u_alpha_to_coverage;
@@ -218,8 +243,10 @@ uniform float u_translucency;
 uniform float u_specular;
 uniform int u_flat;
 uniform vec3 u_leaf_scale;        // leaf colour per unit of v_color: 1 / the texture's mean
+uniform int u_mode;               // as the bark's: 0 lit, 1 albedo, 2 normal + sky, 3 depth + leafness
 out vec4 o_color;
 void main() {
+  if (dithered_out(v_fade)) discard;
   if (u_flat == 1) { o_color = vec4(0.1, 0.35, 0.1, 1.0); return; }  // wireframe: the whole card
   vec4 t = texture(u_leaf, v_uv);
   float a = t.a;
@@ -242,6 +269,9 @@ void main() {
   // the underside paler.
   vec3 albedo = min(t.rgb * v_color * u_leaf_scale, vec3(1.0));
   if (!front) albedo = mix(albedo, vec3(dot(albedo, vec3(0.3, 0.5, 0.2))), 0.25) * 1.15;
+  if (u_mode == 1) { o_color = vec4(albedo, 1.0); return; }
+  if (u_mode == 2) { o_color = vec4(n * 0.5 + 0.5, v_sky); return; }
+  if (u_mode == 3) { o_color = vec4(gl_FragCoord.z, 1.0, 0.0, 1.0); return; }
   float vis = sun_visibility(v_light_pos);
   float ndl = dot(ng, u_sun_dir);
   float lit = max(dot(n, u_sun_dir), 0.0) * step(0.0, ndl);
@@ -259,14 +289,147 @@ void main() {
 
 inline constexpr const char* kLeafDepthFragment = R"(
 in vec2 v_uv;
+flat in vec2 v_fade;
 uniform sampler2D u_leaf;
 void main() {
+  if (dithered_out(v_fade)) discard;
   if (texture(u_leaf, v_uv).a < 0.5) discard;
 }
 )";
 
 inline constexpr const char* kDepthFragment = R"(
-void main() {}
+flat in vec2 v_fade;
+void main() {
+  if (dithered_out(v_fade)) discard;
+}
+)";
+
+// Impostors: a card of kImpostorRows rows facing the viewer about the tree's vertical axis; row
+// k sits at the rest height u_row_z[k] and is carried by the skinning matrix of the trunk
+// segment at that height (one matrix per row, per tree), so the card bends and travels with
+// the trunk's sway. The atlas holds a ring of u_views horizontal views of the species.
+inline constexpr const char* kImpostorVertex = R"(
+layout(location = 0) in vec2 a_corner;       // x: -1 left .. 1 right across the card; y: row 0 .. rows
+layout(location = 6) in int a_frame_offset;  // per tree: rows + 1 matrices
+layout(location = 9) in vec2 a_fade;
+uniform mat4 u_view_proj;
+uniform float u_row_z[17];
+uniform int u_rows;
+uniform float u_half_width;
+uniform int u_views;
+uniform vec3 u_view_eye;  // what the card faces: the camera, or the sun in the shadow pass
+out vec2 v_uv;
+out vec3 v_world;
+out vec3 v_fwd;
+out mat3 v_rot;
+flat out float v_view;
+flat out vec2 v_fade;
+void main() {
+  v_fade = a_fade;
+  int row = int(a_corner.y + 0.5);
+  mat4 m0 = frame_matrix(a_frame_offset);
+  mat4 m = frame_matrix(a_frame_offset + row);
+  // The viewer seen from the trunk's base decides, for the whole card, its facing and the view.
+  vec3 e = inverse(mat3(m0)) * (u_view_eye - m0[3].xyz);
+  vec2 d = dot(e.xy, e.xy) > 1e-10 ? normalize(e.xy) : vec2(1.0, 0.0);
+  v_view = atan(d.y, d.x) / 6.2831853 * float(u_views);
+  vec3 right = vec3(-d.y, d.x, 0.0);
+  float z = u_row_z[row];
+  vec4 world = m * vec4(vec3(0.0, 0.0, z) + right * (a_corner.x * u_half_width), 1.0);
+  v_rot = mat3(m);
+  v_fwd = mat3(m) * vec3(-d, 0.0);
+  v_uv = vec2(a_corner.x * 0.5 + 0.5, (z - u_row_z[0]) / max(u_row_z[u_rows] - u_row_z[0], 1e-6));
+  v_world = world.xyz;
+  gl_Position = u_view_proj * world;
+}
+)";
+
+// The atlas cells of the two views either side of the viewer's azimuth, and the weight of the
+// second. Shared by the colour and the shadow impostor shaders.
+inline constexpr const char* kImpostorSample = R"(
+in vec2 v_uv;
+in vec3 v_world;
+in vec3 v_fwd;
+in mat3 v_rot;
+flat in float v_view;
+flat in vec2 v_fade;
+uniform sampler2D u_imp_color;   // albedo, coverage
+uniform sampler2D u_imp_normal;  // normal (tree frame) * 0.5 + 0.5, crown sky visibility
+uniform sampler2D u_imp_depth;   // depth across the tree (0.5 = its axis), leafness
+uniform int u_views;
+float impostor_cells(out vec2 uv0, out vec2 uv1) {
+  float n = float(u_views);
+  float f = v_view - floor(v_view / n) * n;
+  float i = floor(f);
+  float j = i + 1.0 >= n ? 0.0 : i + 1.0;
+  vec2 c = vec2(clamp(v_uv.x, 0.002, 0.998), clamp(v_uv.y, 0.002, 0.998));
+  uv0 = vec2((i + c.x) / n, c.y);
+  uv1 = vec2((j + c.x) / n, c.y);
+  return f - i;
+}
+// Coverage of the two views blended by angle; colours weighted by their coverage.
+float impostor_alpha(vec2 uv0, vec2 uv1, float w) {
+  return mix(texture(u_imp_color, uv0).a, texture(u_imp_color, uv1).a, w);
+}
+vec4 impostor_blend(sampler2D t, vec2 uv0, vec2 uv1, float w, float a0, float a1) {
+  float k0 = (1.0 - w) * a0, k1 = w * a1;
+  return (texture(t, uv0) * k0 + texture(t, uv1) * k1) / max(k0 + k1, 1e-4);
+}
+)";
+
+inline constexpr const char* kImpostorFragment = R"(
+uniform mat4 u_view_proj;
+uniform mat4 u_light_view_proj;
+uniform float u_normal_offset;
+uniform float u_half_width;
+uniform int u_alpha_to_coverage;
+uniform float u_translucency;
+uniform float u_specular;
+out vec4 o_color;
+void main() {
+  if (dithered_out(v_fade)) discard;
+  vec2 uv0, uv1;
+  float w = impostor_cells(uv0, uv1);
+  vec4 c0 = texture(u_imp_color, uv0), c1 = texture(u_imp_color, uv1);
+  float a = mix(c0.a, c1.a, w);
+  if (u_alpha_to_coverage == 1) {
+    a = (a - 0.5) / max(fwidth(a), 1e-4) + 0.5;
+    if (a <= 0.0) discard;
+  } else {
+    if (a < 0.5) discard;
+    a = 1.0;
+  }
+  vec4 c = impostor_blend(u_imp_color, uv0, uv1, w, c0.a, c1.a);
+  vec4 nt = impostor_blend(u_imp_normal, uv0, uv1, w, c0.a, c1.a);
+  vec4 dt = impostor_blend(u_imp_depth, uv0, uv1, w, c0.a, c1.a);
+  vec3 n = normalize(v_rot * (nt.xyz * 2.0 - 1.0));
+  float leafy = dt.g;
+  // The baked depth puts the pixel where the tree's surface is, not on the card: for the
+  // shadow lookup, the haze and the depth buffer.
+  vec3 p = v_world + normalize(v_fwd) * ((dt.r * 2.0 - 1.0) * u_half_width);
+  vec3 albedo = c.rgb;
+  // The card cannot shadow its own crown's inside in the shadow map as the leaves do: the
+  // baked sky visibility stands in for the sun lost inside the crown.
+  float vis = sun_visibility(u_light_view_proj * vec4(p + n * u_normal_offset, 1.0)) * mix(1.0, smoothstep(0.05, 0.75, nt.a), leafy);
+  float ndl = dot(n, u_sun_dir);
+  float ao = mix(0.25 + 0.75 * nt.a, 0.15 + 0.85 * nt.a, leafy);
+  vec3 view = normalize(u_eye - p);
+  vec3 through = leafy * u_translucency * 0.6 * max(-ndl, 0.0) * (albedo * 1.6 + vec3(0.02, 0.03, 0.0));
+  vec3 col = albedo * (u_sun_color * max(ndl, 0.0) * vis + sky_light(n) * ao) + u_sun_color * through * mix(0.3, 1.0, vis) * ao;
+  col += u_sun_color * (mix(0.2, 1.0, leafy) * u_specular * highlight(n, u_sun_dir, view, 24.0) * vis);
+  o_color = vec4(apply_fog(col, p), clamp(a, 0.0, 1.0));
+  vec4 clip = u_view_proj * vec4(p, 1.0);
+  gl_FragDepth = clamp(clip.z / clip.w * 0.5 + 0.5, 0.0, 1.0);
+}
+)";
+
+inline constexpr const char* kImpostorDepthFragment = R"(
+void main() {
+  if (dithered_out(v_fade)) discard;
+  vec2 uv0, uv1;
+  float w = impostor_cells(uv0, uv1);
+  if (impostor_alpha(uv0, uv1, w) < 0.5) discard;
+}
 )";
 
 inline constexpr const char* kGroundVertex = R"(

@@ -215,12 +215,23 @@ TEST(Render, ForestOfManyTreesIsAFewDrawCallsPerSpecies) {
   Rig rig(128);
   for (int i = 1; i < 200; ++i)
     rig.renderer.add_tree(0, glm::translate(Mat4(1.0f), Vec3(float(i % 20) * 3.0f, float(i / 20) * 3.0f, 0.0f)));
-  const Image img = rig.draw(rig.camera());
+  render::DrawOptions full;
+  full.lod.pin = 0;  // every tree at full detail (by projected size most would be impostors here)
+  const Image img = rig.draw(rig.camera(), full);
   const auto& s = rig.renderer.stats();
   EXPECT_EQ(s.trees, 200u);
+  EXPECT_EQ(s.visible, 200u);
   // sky + ground + (bark + leaves) colour + (bark + leaves) shadow: 6, independent of tree count.
   EXPECT_EQ(s.draw_calls, 6u);
   EXPECT_EQ(s.leaves, 200u * rig.tree.leaves.count());
+  EXPECT_EQ(s.per_level[0], 200u);
+  // By projected size: full, impostor and trees fading between them; still at most sky + ground
+  // + 2 passes x (bark + leaves + impostor) for the one species.
+  rig.draw(rig.camera());
+  const auto& a = rig.renderer.stats();
+  EXPECT_LE(a.draw_calls, 8u);
+  EXPECT_GT(a.per_level[3], 0u);
+  EXPECT_GE(a.per_level[0] + a.per_level[3], 200u);
 }
 
 // Golden image: 256 x 256, a fixed tree, pose and camera. Tolerance: a pixel differs when a

@@ -2,17 +2,20 @@
 // poses, into its own multisampled framebuffer. No window code: a headless EglContext or a
 // window's context must be current when it is made and used.
 //
-// Data flow per frame (docs/rendering.md, docs/architecture.md): the CPU turns each tree's Pose into one 3x4
-// skinning matrix per segment (segment_skin_matrix of sim/pose.h, times the tree's instance
-// matrix) and uploads all trees' matrices as one texture buffer. Bark vertices blend two of
-// them (their segment with `weight`, its parent with 1 - weight) in the vertex shader; leaves
-// are instances of one leaf model, each fetching its segment's matrix. Each species costs one
-// bark draw and one leaf draw for all its trees (instancing over trees with a per-instance
-// offset into the matrix buffer), plus the same two for the shadow map.
+// Data flow per frame (docs/rendering.md, docs/architecture.md): every tree is culled against
+// the view frustum (and, for the shadow map, against the frustum swept toward the sun) by its
+// bounding sphere, and given a detail level by its projected height (full, LOD1, LOD2 or an
+// impostor card; two levels dithered in a cross-fade band). Only for the trees drawn, and only
+// for the segments their level reads, the CPU turns the Pose into 3x4 skinning matrices
+// (segment_skin_matrix of sim/pose.h, times the tree's instance matrix), packed into one
+// texture buffer. Each (species, level) is one instanced draw per pass over all its trees
+// drawn at that level, so draw calls per frame are bounded by species x levels, not trees.
 #pragma once
 
+#include <array>
 #include <cstddef>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -35,6 +38,32 @@ struct RendererOptions {
   std::optional<Image> leaf_texture;  ///< RGBA, alpha = outline; procedural when empty
   uint64_t texture_seed = 1;       ///< seed of the procedural leaf and bark textures
   int texture_size = 512;          ///< pixels per side of the procedural textures (power of two, 16..4096)
+  int impostor_views = 8;          ///< impostor atlas: views in the ring around each species, 4..16
+  int impostor_size = 256;         ///< impostor atlas: pixels of a view's height, 32..2048
+};
+
+/// Detail levels, finest first (docs/rendering.md, "Levels of detail").
+enum class DetailLevel : uint8_t { full = 0, lod1 = 1, lod2 = 2, impostor = 3 };
+inline constexpr size_t kDetailLevels = 4;
+/// "full", "lod1", "lod2", "impostor".
+const char* detail_level_name(DetailLevel level);
+
+/// How each tree is culled and given its level. The level follows the tree's projected height
+/// h_px = rest height / (distance to its centre x 2 tan(fov / 2)) x frame height: a function of
+/// the camera alone, so the same camera gives the same choice. A level a species lacks (no LOD
+/// mesh given, impostors off) is skipped: the next finer level it has stands in.
+struct LodOptions {
+  bool cull = true;   ///< frustum-cull each tree (and shadow caster); false draws every tree
+  bool impostors = true;  ///< false: the far field keeps the coarsest mesh level
+  /// -1: by projected height; 0..3 (DetailLevel): every tree at that level (or the next finer
+  /// one its species has).
+  int pin = -1;
+  /// Projected heights (pixels) below which a tree leaves full for LOD1, LOD1 for LOD2, LOD2
+  /// for the impostor. Must be positive and descending.
+  float lod1_px = 420.0f, lod2_px = 240.0f, impostor_px = 130.0f;
+  /// Cross-fade band: within a factor (1 + fade) either side of a threshold both levels are
+  /// drawn, dithered with complementary masks. 0 switches hard.
+  float fade = 0.2f;
 };
 
 /// Sun, sky and ground. Directions in degrees; colours linear RGB in [0, 1].
@@ -61,6 +90,7 @@ struct DrawOptions {
   /// No sky and no ground: the background is cleared to alpha 0, so read_pixels_rgba gives
   /// the trees alone with their coverage in alpha (crown fill, compositing).
   bool transparent = false;
+  LodOptions lod;  ///< culling and levels of detail
 };
 
 /// How a species looks beyond its geometry (tree/appearance.h, io/textures.h).
@@ -83,11 +113,21 @@ SpeciesLook species_look(const TreeParams& params);
 struct RenderStats {
   size_t draw_calls = 0;   ///< glDraw* calls in the last frame, shadow pass included
   size_t triangles = 0;    ///< triangles submitted in the colour pass
-  size_t leaves = 0;       ///< leaves drawn
+  size_t leaves = 0;       ///< leaves drawn (colour pass)
   size_t segments = 0;     ///< segments of all trees
   size_t trees = 0;
   size_t species = 0;
+  size_t visible = 0;      ///< trees inside the view frustum (drawn in the colour pass)
+  size_t shadow_casters = 0;  ///< trees drawn into the shadow map
+  /// Trees drawn at each level in the colour pass (DetailLevel order); a tree in a cross-fade
+  /// band counts at both of its levels.
+  std::array<size_t, kDetailLevels> per_level{};
+  size_t matrices = 0;     ///< skinning matrices computed and uploaded this frame
 };
+
+/// Trees' poses read at render time (Renderer::set_pose_source): tree i's current pose, or
+/// null for its rest pose. Called only for the trees drawn.
+using PoseSource = std::function<const Pose*(size_t tree)>;
 
 class Renderer {
  public:
@@ -109,8 +149,19 @@ class Renderer {
   size_t add_tree(size_t species, const Mat4& instance_matrix);
   /// Removes every tree and species.
   void clear();
-  /// Sets tree i's pose (in the tree's own frame, as Scene::pose gives it).
+  /// Sets tree i's pose (in the tree's own frame, as Scene::pose gives it); copied. It wins
+  /// over the pose source for that tree.
   void set_pose(size_t tree, const Pose& pose);
+  /// Where render() reads the poses of the trees it draws (no copy, no work for culled trees
+  /// and only the segments a tree's level reads). The source and the poses it returns must
+  /// stay valid until the next render(); clear() drops it. scene_view.h's update_poses sets it.
+  void set_pose_source(PoseSource source);
+  /// Gives species `species` a coarser mesh level (lod1 or lod2): a bark mesh over the same
+  /// skeleton (MeshVertex segment and weight, as build_bark_mesh) and the leaves it keeps
+  /// (indices into the species' Tree::leaves), drawn with the species' leaf model.
+  void set_species_level(size_t species, DetailLevel level, const Mesh& bark, const std::vector<uint32_t>& leaves);
+  /// True when species `species` has mesh level `level` (full always; lod1/lod2 when set).
+  bool has_level(size_t species, DetailLevel level) const;
   void set_instance_matrix(size_t tree, const Mat4& instance_matrix);
   size_t tree_count() const;
   size_t species_count() const;
@@ -133,6 +184,11 @@ class Renderer {
   /// Waits until the GL has finished all drawing (for timing).
   void finish() const;
   const RenderStats& stats() const;
+
+  /// Species `species`'s impostor atlas (render/impostor.h), baked on first use with this
+  /// renderer's shaders and textures. Deterministic: the same species and options give the
+  /// same bytes.
+  const struct ImpostorAtlas& impostor_atlas(size_t species);
   /// "OpenGL 4.5 ... on llvmpipe ..." of the current context.
   static std::string gl_description();
 

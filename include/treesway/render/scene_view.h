@@ -11,7 +11,9 @@ namespace treesway::render {
 
 /// Adds every tree of `scene` to `renderer` (after clearing it). Renderer tree i = scene tree i.
 void add_scene(Renderer& renderer, const Scene& scene, const BarkMeshOptions& bark = {});
-/// Uploads every tree's current pose.
+/// Points the renderer at the scene's current poses (Renderer::set_pose_source): each render()
+/// reads them for the trees it draws. `scene` must outlive the renderer's use of it (until
+/// the next add_scene, set_pose_source or clear).
 void update_poses(Renderer& renderer, const Scene& scene);
 
 }  // namespace treesway::render

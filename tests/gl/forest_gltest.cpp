@@ -1,0 +1,199 @@
+// Forests at scale (issue 14): per-instance frustum culling, levels of detail and impostors.
+// A hand-built tree (tests/gl/test_tree.h) on a grid, so these check the renderer alone.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdlib>
+
+#include "gl/test_tree.h"
+#include "treesway/render/egl_context.h"
+#include "treesway/render/impostor.h"
+#include "treesway/render/renderer.h"
+
+using namespace treesway;
+using render::Image;
+
+namespace {
+
+render::EglContext& context() {
+  static render::EglContext ctx;  // one per process: creating contexts is slow on llvmpipe
+  return ctx;
+}
+
+// Shortened under the sanitizer build (its runner sets TREESWAY_SANITIZED), where GL is ~10x slower.
+bool short_run() { return std::getenv("TREESWAY_SANITIZED") != nullptr; }
+
+render::RendererOptions options(int w, int h) {
+  context().make_current();
+  render::RendererOptions o;
+  o.width = w;
+  o.height = h;
+  o.shadow_map_size = 512;
+  o.texture_size = 64;
+  o.impostor_size = 64;
+  return o;
+}
+
+// side x side small trees `spacing` m apart, each turned, rest pose.
+struct Grove {
+  Tree tree = test::small_tree(12);
+  render::Renderer renderer;
+  Grove(int side, float spacing, int w, int h) : renderer(options(w, h)) {
+    const size_t sp = renderer.add_species(tree, test::tube_mesh(tree.skeleton), test::leaf_quad());
+    for (int i = 0; i < side * side; ++i) {
+      const Vec3 at(spacing * float(i % side - side / 2), spacing * float(i / side - side / 2), 0.0f);
+      renderer.add_tree(sp, glm::rotate(glm::translate(Mat4(1.0f), at), float(i) * 0.7f, kUp));
+    }
+  }
+  Image draw(const render::Camera& c, const render::DrawOptions& d) {
+    renderer.render(c, d);
+    return renderer.read_pixels();
+  }
+};
+
+size_t differing(const Image& a, const Image& b) {
+  size_t n = 0;
+  for (size_t i = 0; i < a.pixels.size(); i += 3)
+    n += a.pixels[i] != b.pixels[i] || a.pixels[i + 1] != b.pixels[i + 1] || a.pixels[i + 2] != b.pixels[i + 2];
+  return n;
+}
+
+render::Camera sweep_camera(int k, int n) {
+  // Inside the grove at 1.6 m, turning a full circle while walking across it: trees in front,
+  // beside and behind the eye, some cut by the frame's edges and the near plane.
+  render::Camera c;
+  const float a = 6.2831853f * float(k) / float(n);
+  c.eye = Vec3(-9.0f + 18.0f * float(k) / float(n), -3.0f, 1.6f);
+  c.target = c.eye + Vec3(std::cos(a), std::sin(a), 0.05f);
+  c.fov_deg = 50.0f;
+  c.near_m = 0.05f;
+  c.far_m = 200.0f;
+  return c;
+}
+
+}  // namespace
+
+// The sweep draws every camera twice: culled, and with culling off (every tree submitted).
+// The images must be the same bytes: no tree the camera sees, and no shadow that falls into
+// view, may be dropped; and culling must have removed trees, or it tests nothing.
+TEST(Forest, CullingSweepNeverDropsAVisibleTree) {
+  Grove g(9, 2.5f, 96, 64);
+  const int n = short_run() ? 6 : 16;
+  size_t culled_frames = 0;
+  for (int level : {0, -1}) {  // full detail everywhere, then levels by projected size
+    for (int k = 0; k < n; ++k) {
+      const render::Camera cam = sweep_camera(k, n);
+      render::DrawOptions on, off;
+      on.lod.pin = off.lod.pin = level;
+      off.lod.cull = false;
+      const Image all = g.draw(cam, off);
+      ASSERT_EQ(g.renderer.stats().visible, 81u);
+      const Image culled = g.draw(cam, on);
+      const auto& s = g.renderer.stats();
+      EXPECT_EQ(differing(all, culled), 0u) << "camera " << k << " (level " << level << "): " << s.visible << " trees in view, "
+                                            << s.shadow_casters << " casters";
+      EXPECT_GT(s.visible, 0u);
+      culled_frames += s.visible < 81u;
+      EXPECT_LE(s.visible, s.shadow_casters) << "every tree in view casts into the shadow map";
+    }
+  }
+  EXPECT_GE(culled_frames, size_t(n)) << "the sweep should leave trees outside the view";
+}
+
+// Matrices are computed only for the trees drawn and only for what their level reads: an
+// impostor needs one per card row, a full tree one per segment.
+TEST(Forest, SkinningOnlyForDrawnTreesAndTheirLevel) {
+  Grove g(9, 2.5f, 96, 64);
+  render::DrawOptions d;
+  d.shadows = false;
+  d.lod.pin = 0;
+  g.draw(sweep_camera(0, 16), d);
+  const auto& s = g.renderer.stats();
+  ASSERT_LT(s.visible, 81u);
+  EXPECT_EQ(s.matrices, s.visible * g.tree.skeleton.size());
+  d.lod.pin = 3;
+  g.draw(sweep_camera(0, 16), d);
+  EXPECT_EQ(g.renderer.stats().matrices, g.renderer.stats().visible * 9u);  // 8 rows: 9 row matrices
+}
+
+// Baked twice by two renderers: the same bytes; the views differ from each other and show
+// the tree (some coverage, not all).
+TEST(Forest, ImpostorAtlasIsDeterministic) {
+  const Tree tree = test::small_tree(12);
+  const render::RendererOptions o = options(16, 16);
+  const render::ImpostorAtlas a = render::bake_impostor_atlas(tree, test::tube_mesh(tree.skeleton), test::leaf_quad(), {}, o);
+  const render::ImpostorAtlas b = render::bake_impostor_atlas(tree, test::tube_mesh(tree.skeleton), test::leaf_quad(), {}, o);
+  ASSERT_EQ(a.views, 8);
+  ASSERT_EQ(a.color.width, a.views * a.cell_width);
+  ASSERT_EQ(a.color.height, 64);
+  EXPECT_EQ(a.color.pixels, b.color.pixels);
+  EXPECT_EQ(a.normal.pixels, b.normal.pixels);
+  EXPECT_EQ(a.depth.pixels, b.depth.pixels);
+  size_t covered = 0, leafy = 0;
+  for (size_t i = 3; i < a.color.pixels.size(); i += 4) {
+    covered += a.color.pixels[i] == 255;
+    leafy += a.color.pixels[i] == 255 && a.depth.pixels[i - 2] > 127;
+  }
+  const double total = double(a.color.pixels.size() / 4);
+  EXPECT_GT(double(covered) / total, 0.03);
+  EXPECT_LT(double(covered) / total, 0.8);
+  EXPECT_GT(leafy, covered / 4) << "leaves are marked in the depth image's green";
+  // View 0 (from +x) and view 2 (from +y) of this asymmetric tree differ.
+  size_t diff = 0;
+  for (int y = 0; y < a.cell_height; ++y)
+    for (int x = 0; x < a.cell_width; ++x) diff += a.color.at(x, y)[3] != a.color.at(2 * a.cell_width + x, y)[3];
+  EXPECT_GT(diff, size_t(a.cell_width));
+}
+
+// The same camera gives the same levels and pixels; far trees become impostors, near trees
+// stay full, and trees in the band between are drawn at both.
+TEST(Forest, LodChoiceIsDeterministic) {
+  Grove g(9, 2.5f, 160, 90);
+  render::Camera cam;
+  cam.eye = Vec3(0.0f, -14.0f, 1.8f);
+  cam.target = Vec3(0.0f, 0.0f, 1.8f);
+  cam.fov_deg = 50.0f;
+  render::DrawOptions d;
+  d.lod.impostor_px = 40.0f;
+  d.lod.lod2_px = d.lod.lod1_px = 200.0f;
+  const Image a = g.draw(cam, d);
+  const auto sa = g.renderer.stats();
+  const Image b = g.draw(cam, d);
+  const auto sb = g.renderer.stats();
+  EXPECT_EQ(sa.per_level, sb.per_level);
+  EXPECT_EQ(differing(a, b), 0u);
+  EXPECT_GT(sa.per_level[0], 0u);
+  EXPECT_GT(sa.per_level[3], 0u);
+  EXPECT_GT(sa.per_level[0] + sa.per_level[3], sa.visible) << "some trees cross-fade";
+  // No fade band: each tree at exactly one level.
+  d.lod.fade = 0.0f;
+  g.draw(cam, d);
+  const auto& s = g.renderer.stats();
+  EXPECT_EQ(s.per_level[0] + s.per_level[3], s.visible);
+  // The cross-fade keeps the picture: full vs by-size differ only a little at this distance.
+  render::DrawOptions full;
+  full.lod.pin = 0;
+  const Image f = g.draw(cam, full);
+  EXPECT_LT(double(differing(f, a)) / double(160 * 90), 0.25);
+}
+
+// The far field costs cards, not meshes: 10,000 trees on a 100 x 100 grid, headless, small.
+TEST(Forest, TenThousandTreesRenderHeadless) {
+  const int side = short_run() ? 40 : 100;
+  Grove g(side, 4.0f, 128, 72);
+  render::Camera cam;
+  cam.eye = Vec3(0.0f, -0.55f * 4.0f * float(side), 30.0f);
+  cam.target = Vec3(0.0f, 0.0f, 0.0f);
+  cam.fov_deg = 50.0f;
+  cam.far_m = 2000.0f;
+  const Image img = g.draw(cam, {});
+  const auto& s = g.renderer.stats();
+  EXPECT_EQ(s.trees, size_t(side * side));
+  EXPECT_GT(s.visible, size_t(side * side / 3));
+  EXPECT_GT(s.per_level[3], s.visible / 2);
+  EXPECT_LE(s.draw_calls, 2u + 2u * 3u);  // sky, ground, 2 passes x (bark, leaves, impostor)
+  render::DrawOptions bare;
+  bare.bark = bare.leaves = false;
+  const Image ground = g.draw(cam, bare);
+  EXPECT_GT(double(differing(img, ground)) / double(128 * 72), 0.1) << "the trees cover part of the frame";
+}

@@ -369,6 +369,10 @@ void Viewer::draw_panels() {
     ImGui::Checkbox("wireframe (W)", &draw_.wireframe);
     ImGui::SameLine();
     ImGui::Checkbox("skeleton (K)", &draw_.skeleton);
+    const char* levels[] = {"levels by size", "all full", "all lod1", "all lod2", "all impostor"};
+    int pin = draw_.lod.pin + 1;
+    if (ImGui::Combo("detail", &pin, levels, 5)) draw_.lod.pin = pin - 1;
+    ImGui::Checkbox("frustum culling", &draw_.lod.cull);
     ImGui::SliderFloat("sun elevation", &renderer_->lighting().sun_elevation_deg, 5.0f, 90.0f);
     ImGui::SliderFloat("sun azimuth", &renderer_->lighting().sun_azimuth_deg, -180.0f, 360.0f);
     ImGui::SliderFloat("field of view", &orbit_.fov, 10.0f, 100.0f);
@@ -404,6 +408,8 @@ void Viewer::draw_panels() {
   ImGui::Text("trees %zu  species %zu  (%zu shapes)", s.trees, species.size(), s.species);
   ImGui::Text("segments %zu  leaves %zu", s.segments, s.leaves);
   ImGui::Text("triangles %zu  draw calls %zu", s.triangles, s.draw_calls);
+  ImGui::Text("in view %zu: full %zu  lod1 %zu  lod2 %zu  impostor %zu", s.visible, s.per_level[0], s.per_level[1], s.per_level[2],
+              s.per_level[3]);
   ImGui::TextDisabled("%s", render::Renderer::gl_description().c_str());
   ImGui::End();
 }
@@ -480,6 +486,7 @@ void Viewer::run() {
   glfwGetFramebufferSize(window_, &fbw, &fbh);
   renderer_ = std::make_unique<render::Renderer>(a_.look.renderer_options(std::max(fbw, 16), std::max(fbh, 16)));
   a_.look.apply(renderer_->lighting());
+  draw_.lod = a_.look.lod_options();
   rebuild();
   if (!scene_) throw InputError(error_);
   beaufort_ = beaufort_force(a_.desc.wind.mean_speed);

@@ -151,11 +151,12 @@ void run(const RenderArgs& a) {
   ProgressBar bar("render", "frames", !a.quiet);
   const size_t to_draw = static_cast<size_t>(end - first);
   const auto t0 = std::chrono::steady_clock::now();
+  const float aspect = static_cast<float>(width) / static_cast<float>(height);
   for (long long f = 0; f < end; ++f) {
+    const Camera camera = make_camera(a.look.camera, bounds, static_cast<double>(f) * frame_dt, aspect);
     if (f >= first) {
       update_poses(renderer, scene);
-      renderer.render(make_camera(a.look.camera, bounds, static_cast<double>(f) * frame_dt, static_cast<float>(width) / static_cast<float>(height)),
-                      draw);
+      renderer.render(camera, draw);
       const Image img = transparent ? renderer.read_pixels_rgba() : renderer.read_pixels();
       if (a.crown_fill) fill = render::crown_fill(img);
       if (video) video->write(img);
@@ -165,8 +166,12 @@ void run(const RenderArgs& a) {
     } else if (!bar.update(0, to_draw)) {
       throw Cancelled();
     }
-    if (f + 1 < end)
+    if (f + 1 < end) {
+      // Sway LOD follows the camera of the frame stepped from: a function of the frame index
+      // alone, so any split of the frames gives the same motion.
+      scene.set_viewpoint(camera.eye);
       for (long long s = 0; s < substeps; ++s) scene.step(dt, a.threads);
+    }
   }
   if (video) video->finish();
   bar.finish();

@@ -139,6 +139,7 @@ void Viewer::step_simulation(double seconds) {
   const double cap = std::min(max_dt(a_.desc.sim), 1.0 / 60.0);
   const int n = std::max(1, static_cast<int>(std::ceil(seconds / cap - 1e-9)));
   const auto t0 = Clock::now();
+  scene_->set_viewpoint(orbit_.camera().eye);  // sway LOD: far trees step their trunk only
   for (int i = 0; i < n; ++i) scene_->step(seconds / n, a_.threads);
   sim_ms_ = ms_since(t0);
 }
@@ -410,6 +411,11 @@ void Viewer::draw_panels() {
   ImGui::Text("triangles %zu  draw calls %zu", s.triangles, s.draw_calls);
   ImGui::Text("in view %zu: full %zu  lod1 %zu  lod2 %zu  impostor %zu", s.visible, s.per_level[0], s.per_level[1], s.per_level[2],
               s.per_level[3]);
+  if (scene_) {
+    const auto sway = scene_->sway_lod_counts();
+    ImGui::Text("sway: full %zu  branches %zu  trunk %zu  (%zu segments stepped)", sway[0], sway[1], sway[2],
+                scene_->last_step_segments());
+  }
   ImGui::TextDisabled("%s", render::Renderer::gl_description().c_str());
   ImGui::End();
 }

@@ -368,7 +368,7 @@ struct Renderer::Impl {
 
   void create_targets();
   void destroy_targets();
-  const Pose* pose_of(size_t tree) const;
+  const Pose* pose_of(size_t tree, bool trunk_only) const;
   int32_t append_matrices(const TreeInstance& t, const Pose* pose, const std::vector<uint32_t>* used);
   int32_t append_rows(const TreeInstance& t, const Pose* pose, const ImpostorLevel& imp);
   void upload_level(Species& sp, MeshLevel& lv, const Mesh& bark, const std::vector<uint32_t>& leaves);
@@ -805,11 +805,11 @@ void Renderer::clear() {
   m.rest_bounds = Bounds{Vec3(1e30f), Vec3(-1e30f)};
 }
 
-const Pose* Renderer::Impl::pose_of(size_t tree) const {
+const Pose* Renderer::Impl::pose_of(size_t tree, bool trunk_only) const {
   const TreeInstance& t = trees[tree];
   if (t.pose) return t.pose.get();
   if (!pose_source) return nullptr;
-  const Pose* p = pose_source(tree);
+  const Pose* p = pose_source(tree, trunk_only);
   if (p) {
     const size_t n = species[t.species].segment_count;
     TREESWAY_CHECK(p->rotation.size() == n && p->base.size() == n,
@@ -1185,7 +1185,9 @@ void Renderer::render(const Camera& camera, const DrawOptions& draw) {
     const float dist = std::max(glm::length(t.center - camera.eye), 1e-3f);
     LevelPick picks[2];
     const int np = pick_levels(lod, have, t.height / dist * px_per_m, picks);
-    const Pose* pose = m.pose_of(i);
+    bool impostor_only = true;
+    for (int k = 0; k < np; ++k) impostor_only = impostor_only && picks[k].level == static_cast<int>(DetailLevel::impostor);
+    const Pose* pose = m.pose_of(i, impostor_only);
     for (int k = 0; k < np; ++k) {
       const auto level = static_cast<size_t>(picks[k].level);
       InstanceRecord rec;

@@ -26,7 +26,12 @@ void add_scene(Renderer& renderer, const Scene& scene, const BarkMeshOptions& ba
 
 void update_poses(Renderer& renderer, const Scene& scene) {
   // No copy: render() reads the poses of the trees it draws, when it draws them.
-  renderer.set_pose_source([&scene](size_t i) -> const Pose* { return i < scene.tree_count() ? &scene.pose(i) : nullptr; });
+  // An impostor reads the trunk alone: the solver's pose without the completion of the levels
+  // it did not step (sway LOD) will do.
+  renderer.set_pose_source([&scene](size_t i, bool trunk_only) -> const Pose* {
+    if (i >= scene.tree_count()) return nullptr;
+    return trunk_only ? &scene.simulated_pose(i) : &scene.pose(i);
+  });
 }
 
 }  // namespace treesway::render

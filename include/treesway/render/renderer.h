@@ -126,8 +126,10 @@ struct RenderStats {
 };
 
 /// Trees' poses read at render time (Renderer::set_pose_source): tree i's current pose, or
-/// null for its rest pose. Called only for the trees drawn.
-using PoseSource = std::function<const Pose*(size_t tree)>;
+/// null for its rest pose. Called only for the trees drawn; `trunk_only` when the tree is
+/// drawn as an impostor only, which reads the trunk's segments (skeleton branch 0) alone, so
+/// a pose with just those current will do (Scene::simulated_pose).
+using PoseSource = std::function<const Pose*(size_t tree, bool trunk_only)>;
 
 class Renderer {
  public:

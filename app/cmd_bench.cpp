@@ -23,6 +23,7 @@
 #include "treesway/wind/wind_field.h"
 #include "treesway/wind/wind_params.h"
 #ifdef TREESWAY_HAVE_RENDER
+#include "treesway/core/rng.h"
 #include "treesway/render/camera.h"
 #include "treesway/render/egl_context.h"
 #include "treesway/render/renderer.h"
@@ -291,6 +292,37 @@ void bench_render(const BenchOptions& o) {
       std::snprintf(note, sizeof note, "%.1f fps, %zu draw calls, %s triangles, %s leaves", 1.0 / t, s.draw_calls,
                     si(static_cast<double>(s.triangles)).c_str(), si(static_cast<double>(s.leaves)).c_str());
       row(std::to_string(trees) + " tree(s), simulation included", std::to_string(static_cast<int>(t * 1e3)) + " ms/frame", note);
+    }
+    // A forest at scale (issue 14): 1,000 trees of the species on a jittered grid 8 m apart,
+    // the default camera framing them all; culling, levels of detail and impostors as
+    // `treesway render` draws them. The renderer alone (rest poses through the pose source:
+    // the skinning is computed as for a Scene), so the row is the drawing's cost.
+    {
+      const SceneDesc one = o.one_tree();
+      const Tree tree = generate_tree(one.trees[0].params, one.trees[0].seed);
+      const Pose pose = Pose::rest(tree);
+      render::Renderer renderer;
+      const auto& lp = one.trees[0].params.leaves;
+      const size_t sp = renderer.add_species(tree, build_bark_mesh(tree.skeleton), build_leaf_model(lp.aspect, lp.crossed),
+                                             render::species_look(one.trees[0].params));
+      Pcg32 rng(42);
+      for (int i = 0; i < 1000; ++i) {
+        const Vec3 at(8.0f * (static_cast<float>(i % 32 - 16) + rng.uniform(-0.3f, 0.3f)),
+                      8.0f * (static_cast<float>(i / 32 - 16) + rng.uniform(-0.3f, 0.3f)), 0.0f);
+        renderer.add_tree(sp, glm::rotate(glm::translate(Mat4(1.0f), at), rng.uniform(0.0f, 6.2831853f), kUp));
+      }
+      renderer.set_pose_source([&pose](size_t, bool) { return &pose; });
+      const render::Camera camera = render::make_camera({}, renderer.bounds(), 0.0, 1280.0f / 720.0f);
+      renderer.render(camera);  // the impostor atlas is baked on first use
+      const double t = best_time(o.seconds, [&] {
+        renderer.render(camera);
+        (void)renderer.read_pixels();
+      });
+      const auto& s = renderer.stats();
+      char note[160];
+      std::snprintf(note, sizeof note, "%zu draw calls; full %zu, lod1 %zu, lod2 %zu, impostor %zu; %zu matrices", s.draw_calls,
+                    s.per_level[0], s.per_level[1], s.per_level[2], s.per_level[3], s.matrices);
+      row("1000 trees, levels of detail", std::to_string(static_cast<int>(t * 1e3)) + " ms/frame", note);
     }
   } catch (const RuntimeError& e) {
     row("rendering skipped", "", e.what());

@@ -3,6 +3,7 @@
 #include <epoxy/egl.h>
 #include <epoxy/gl.h>
 
+#include <cstdlib>
 #include <cstring>
 #include <string>
 #include <vector>
@@ -50,10 +51,27 @@ struct EglContext::Impl {
 };
 
 EglContext::EglContext() : impl_(std::make_unique<Impl>()) {
-  // Prefer a display that needs no window system: Mesa's surfaceless platform, else the
-  // first EGL device (NVIDIA's headless path), else the default display.
+  // $TREESWAY_EGL_DEVICE=N picks EGL device N (EGL_EXT_device_enumeration order; on a GPU
+  // machine with Mesa installed too, Mesa's surfaceless platform would otherwise win and give
+  // llvmpipe). Without it, prefer a display that needs no window system: Mesa's surfaceless
+  // platform, else the first EGL device (NVIDIA's headless path), else the default display.
   const char* client_ext = eglQueryString(EGL_NO_DISPLAY, EGL_EXTENSIONS);
-  if (has_extension(client_ext, "EGL_MESA_platform_surfaceless"))
+  if (const char* want = std::getenv("TREESWAY_EGL_DEVICE"); want && *want) {
+    char* end = nullptr;
+    const long index = std::strtol(want, &end, 10);
+    if (*end != '\0' || index < 0 || index > 63)
+      throw RuntimeError(std::string("TREESWAY_EGL_DEVICE='") + want + "': an EGL device index 0..63 is expected");
+    if (!has_extension(client_ext, "EGL_EXT_platform_device"))
+      throw RuntimeError("TREESWAY_EGL_DEVICE is set but this EGL has no EGL_EXT_platform_device");
+    EGLDeviceEXT devices[64];
+    EGLint count = 0;
+    if (!eglQueryDevicesEXT(64, devices, &count) || index >= count)
+      throw RuntimeError("TREESWAY_EGL_DEVICE=" + std::to_string(index) + ": this EGL lists " + std::to_string(count) +
+                         " devices (0.." + std::to_string(count - 1) + ")");
+    impl_->display = eglGetPlatformDisplayEXT(EGL_PLATFORM_DEVICE_EXT, devices[index], nullptr);
+    if (impl_->display == EGL_NO_DISPLAY) fail("no display for EGL device " + std::to_string(index));
+  }
+  if (impl_->display == EGL_NO_DISPLAY && has_extension(client_ext, "EGL_MESA_platform_surfaceless"))
     impl_->display = eglGetPlatformDisplayEXT(EGL_PLATFORM_SURFACELESS_MESA, EGL_DEFAULT_DISPLAY, nullptr);
   if (impl_->display == EGL_NO_DISPLAY && has_extension(client_ext, "EGL_EXT_platform_device")) {
     EGLDeviceEXT devices[8];

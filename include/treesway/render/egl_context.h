@@ -11,7 +11,9 @@ namespace treesway::render {
 class EglContext {
  public:
   /// Creates a surfaceless OpenGL core context (4.5, falling back to 3.3) and makes it
-  /// current on the calling thread. Throws RuntimeError naming what failed.
+  /// current on the calling thread. $TREESWAY_EGL_DEVICE=N uses EGL device N (e.g. the
+  /// NVIDIA GPU where Mesa is installed too); unset, Mesa's surfaceless platform comes first,
+  /// then the first EGL device. Throws RuntimeError naming what failed.
   EglContext();
   ~EglContext();
   EglContext(const EglContext&) = delete;

@@ -167,7 +167,11 @@ struct MeshLevel {
   bool present = false;
   GLuint bark_vao = 0, bark_vbo = 0, bark_parent_vbo = 0, bark_ebo = 0, bark_sky_vbo = 0;
   GLsizei bark_index_count = 0;
-  GLuint leaf_vao = 0;
+  GLuint leaf_vao = 0, leaf_vbo = 0, leaf_ebo = 0;  // the leaf model of this level
+  GLsizei leaf_index_count = 0;
+  GLuint leaf_tex = 0;         // its own leaf texture (LOD2 cards), else the look's
+  size_t textures = 0;         // index into Impl::looks
+  Vec3 leaf_scale{1.0f};
   TextureBuffer leaf_data;
   size_t leaf_count = 0;
   std::vector<uint32_t> used;  // skeleton segments, ascending; matrix j of a tree = segment used[j]
@@ -187,8 +191,6 @@ struct ImpostorLevel {
 
 struct Species {
   Tree tree;
-  GLuint leaf_vbo = 0, leaf_ebo = 0;  // the leaf model, shared by the mesh levels
-  GLsizei leaf_index_count = 0;
   std::array<MeshLevel, 3> levels;
   ImpostorLevel impostor;
   GLuint line_vao = 0, line_vbo = 0;
@@ -371,7 +373,8 @@ struct Renderer::Impl {
   const Pose* pose_of(size_t tree, bool trunk_only) const;
   int32_t append_matrices(const TreeInstance& t, const Pose* pose, const std::vector<uint32_t>* used);
   int32_t append_rows(const TreeInstance& t, const Pose* pose, const ImpostorLevel& imp);
-  void upload_level(Species& sp, MeshLevel& lv, const Mesh& bark, const std::vector<uint32_t>& leaves);
+  void upload_level(Species& sp, MeshLevel& lv, const Mesh& bark, const Tree& leaf_tree, const Mesh& leaf_model,
+                    const SpeciesLook& look, const Image* leaf_texture);
   void destroy_level(MeshLevel& lv);
   void bake_impostor(Species& sp);
   void place_tree(TreeInstance& t);
@@ -586,20 +589,7 @@ size_t Renderer::add_species(const Tree& tree, const Mesh& bark, const Mesh& lea
   b.hi += Vec3(max_leaf);
   sp.rest_bounds = b;
 
-  if (sp.leaf_count > 0) {
-    glGenBuffers(1, &sp.leaf_vbo);
-    glBindBuffer(GL_ARRAY_BUFFER, sp.leaf_vbo);
-    glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(leaf_model.vertices.size() * sizeof(MeshVertex)),
-                 leaf_model.vertices.data(), GL_STATIC_DRAW);
-    glGenBuffers(1, &sp.leaf_ebo);
-    glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, sp.leaf_ebo);
-    glBufferData(GL_ELEMENT_ARRAY_BUFFER, static_cast<GLsizeiptr>(leaf_model.indices.size() * sizeof(uint32_t)),
-                 leaf_model.indices.data(), GL_STATIC_DRAW);
-    sp.leaf_index_count = static_cast<GLsizei>(leaf_model.indices.size());
-  }
-  std::vector<uint32_t> all_leaves(sp.leaf_count);
-  for (size_t i = 0; i < all_leaves.size(); ++i) all_leaves[i] = static_cast<uint32_t>(i);
-  m.upload_level(sp, sp.levels[0], bark, all_leaves);
+  m.upload_level(sp, sp.levels[0], bark, sp.tree, leaf_model, look, nullptr);
 
   // Skeleton view: one line per segment, base to tip, skinned rigidly by its segment (full level).
   glGenVertexArrays(1, &sp.line_vao);
@@ -638,9 +628,11 @@ size_t Renderer::add_species(const Tree& tree, const Mesh& bark, const Mesh& lea
 
 // Uploads a mesh level: its bark with segments renumbered into `used` (the segments its
 // vertices and their parents read) and its leaves' data.
-void Renderer::Impl::upload_level(Species& sp, MeshLevel& lv, const Mesh& bark_mesh, const std::vector<uint32_t>& leaf_ids) {
+void Renderer::Impl::upload_level(Species& sp, MeshLevel& lv, const Mesh& bark_mesh, const Tree& tree, const Mesh& leaf_model,
+                                  const SpeciesLook& look, const Image* leaf_texture) {
   const Skeleton& sk = sp.tree.skeleton;
-  const Tree& tree = sp.tree;
+  std::vector<uint32_t> leaf_ids(tree.leaves.count());
+  for (size_t i = 0; i < leaf_ids.size(); ++i) leaf_ids[i] = static_cast<uint32_t>(i);
   const bool full = &lv == &sp.levels[0];
   // Which segments the level reads: all of them at full detail (so the compact index is the
   // segment itself), else the bark vertices' segments, their parents and the leaves' segments.
@@ -699,15 +691,36 @@ void Renderer::Impl::upload_level(Species& sp, MeshLevel& lv, const Mesh& bark_m
   // Leaves: one model, instanced over (tree, leaf); the tree attributes advance every
   // leaf_count instances (the divisor), the leaf index is gl_InstanceID % leaf_count.
   lv.leaf_count = leaf_ids.size();
-  if (lv.leaf_count > 0 && sp.leaf_vbo) {
+  lv.textures = full ? sp.textures : look_textures(look);
+  if (leaf_texture) {
+    lv.leaf_tex = upload_texture(*leaf_texture, false, true);
+    lv.leaf_scale = 1.0f / glm::max(look.leaf_color, Vec3(0.02f));
+  } else {
+    lv.leaf_scale = full ? sp.leaf_scale
+                         : options.leaf_texture ? 1.0f / glm::max(look.leaf_color, Vec3(0.02f))
+                                                : 1.0f / glm::max(looks[lv.textures].leaf_mean, Vec3(0.05f));
+  }
+  if (lv.leaf_count > 0) {
     glGenVertexArrays(1, &lv.leaf_vao);
     glBindVertexArray(lv.leaf_vao);
-    attrib_mesh_vertex(sp.leaf_vbo);
+    glGenBuffers(1, &lv.leaf_vbo);
+    glBindBuffer(GL_ARRAY_BUFFER, lv.leaf_vbo);
+    glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(leaf_model.vertices.size() * sizeof(MeshVertex)),
+                 leaf_model.vertices.data(), GL_STATIC_DRAW);
+    attrib_mesh_vertex(lv.leaf_vbo);
     attrib_instance(lv.instance_vbo, static_cast<GLuint>(lv.leaf_count));
-    glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, sp.leaf_ebo);
+    glGenBuffers(1, &lv.leaf_ebo);
+    glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, lv.leaf_ebo);
+    glBufferData(GL_ELEMENT_ARRAY_BUFFER, static_cast<GLsizeiptr>(leaf_model.indices.size() * sizeof(uint32_t)),
+                 leaf_model.indices.data(), GL_STATIC_DRAW);
+    lv.leaf_index_count = static_cast<GLsizei>(leaf_model.indices.size());
     // Rest frame of each leaf in the tree's frame: T(rest base) R(rest rot) T(position) R(rotation).
-    const std::vector<float> leaf_sky = sp.crown.leaf_visibility(tree, sp.look.leaf_aspect);
-    const std::vector<Vec3> leaf_color = leaf_colors(tree, leaf_sky, sp.look.leaf_color, sp.look.leaf_shape, sp.look.season);
+    // A coarser level's leaves get the light of their own crown (lod_look's aspect keeps its
+    // leaf area density that of the full crown).
+    const CrownLight crown = full ? CrownLight{} : CrownLight(tree, look.leaf_aspect, leaf_card_fill(look.leaf_shape), look.crossed_leaves);
+    const CrownLight& cl = full ? sp.crown : crown;
+    const std::vector<float> leaf_sky = cl.leaf_visibility(tree, look.leaf_aspect);
+    const std::vector<Vec3> leaf_color = leaf_colors(tree, leaf_sky, look.leaf_color, look.leaf_shape, look.season);
     std::vector<Vec4> data(lv.leaf_count * 5);
     for (size_t j = 0; j < lv.leaf_count; ++j) {
       const size_t i = leaf_ids[j];
@@ -730,25 +743,33 @@ void Renderer::Impl::upload_level(Species& sp, MeshLevel& lv, const Mesh& bark_m
 void Renderer::Impl::destroy_level(MeshLevel& lv) {
   GLuint vaos[] = {lv.bark_vao, lv.leaf_vao};
   glDeleteVertexArrays(2, vaos);
-  GLuint bufs[] = {lv.bark_vbo, lv.bark_parent_vbo, lv.bark_ebo, lv.bark_sky_vbo, lv.instance_vbo};
-  glDeleteBuffers(5, bufs);
+  GLuint bufs[] = {lv.bark_vbo, lv.bark_parent_vbo, lv.bark_ebo, lv.bark_sky_vbo, lv.instance_vbo, lv.leaf_vbo, lv.leaf_ebo};
+  glDeleteBuffers(7, bufs);
+  if (lv.leaf_tex) glDeleteTextures(1, &lv.leaf_tex);
   lv.leaf_data.destroy();
   lv = MeshLevel{};
 }
 
-void Renderer::set_species_level(size_t species, DetailLevel level, const Mesh& bark, const std::vector<uint32_t>& leaves) {
+void Renderer::set_species_level(size_t species, DetailLevel level, const Mesh& bark, const Leaves& leaves, const Mesh& leaf_model,
+                                 const SpeciesLook& look, const Image* leaf_texture) {
   auto& m = *impl_;
   TREESWAY_CHECK(species < m.species.size(), "species " + std::to_string(species));
   if (level != DetailLevel::lod1 && level != DetailLevel::lod2)
     throw InputError(std::string("set_species_level: level ") + detail_level_name(level) + "; allowed: lod1, lod2");
+  if (leaf_texture && leaf_texture->channels != 4) throw InputError("set_species_level: the leaf texture must be RGBA");
   Species& sp = m.species[species];
   for (const auto& v : bark.vertices)
     TREESWAY_CHECK(v.segment < sp.segment_count,
                    "LOD bark vertex segment " + std::to_string(v.segment) + " of " + std::to_string(sp.segment_count));
-  for (uint32_t l : leaves) TREESWAY_CHECK(l < sp.leaf_count, "LOD leaf " + std::to_string(l) + " of " + std::to_string(sp.leaf_count));
+  for (int32_t s : leaves.segment)
+    TREESWAY_CHECK(s >= 0 && static_cast<size_t>(s) < sp.segment_count, "LOD leaf segment " + std::to_string(s));
+  Tree t;
+  t.skeleton = sp.tree.skeleton;
+  t.leaves = leaves;
+  t.seed = sp.tree.seed;
   MeshLevel& lv = sp.levels[static_cast<size_t>(level)];
   if (lv.present) m.destroy_level(lv);
-  m.upload_level(sp, lv, bark, leaves);
+  m.upload_level(sp, lv, bark, t, leaf_model, look, leaf_texture);
   check_gl("species level upload");
 }
 
@@ -793,8 +814,8 @@ void Renderer::clear() {
       if (lv.present) m.destroy_level(lv);
     GLuint vaos[] = {sp.line_vao, sp.impostor.vao};
     glDeleteVertexArrays(2, vaos);
-    GLuint bufs[] = {sp.leaf_vbo, sp.leaf_ebo, sp.line_vbo, sp.impostor.vbo, sp.impostor.ebo, sp.impostor.instance_vbo};
-    glDeleteBuffers(6, bufs);
+    GLuint bufs[] = {sp.line_vbo, sp.impostor.vbo, sp.impostor.ebo, sp.impostor.instance_vbo};
+    glDeleteBuffers(4, bufs);
     GLuint tex[] = {sp.impostor.color, sp.impostor.normal, sp.impostor.depth};
     glDeleteTextures(3, tex);
   }
@@ -1061,30 +1082,26 @@ void Renderer::Impl::draw_meshes(Program& bark_prog, Program& leaf_prog, bool co
     if (color && samples > 1) glEnable(GL_SAMPLE_ALPHA_TO_COVERAGE);
     for (size_t si = 0; si < species.size(); ++si) {
       Species& sp = species[si];
-      const LookTextures& tx = looks[sp.textures];
-      bool bound = false;
       for (size_t l = 0; l < sp.levels.size(); ++l) {
         MeshLevel& lv = sp.levels[l];
         const Range r = range_of(draws[si][l]);
         if (!lv.present || r.count == 0 || lv.leaf_count == 0 || !lv.leaf_vao) continue;
-        if (!bound) {
-          glActiveTexture(GL_TEXTURE0);
-          glBindTexture(GL_TEXTURE_2D, user_leaf_tex ? user_leaf_tex : tx.leaf);
-          glActiveTexture(GL_TEXTURE5);
-          glBindTexture(GL_TEXTURE_2D, user_leaf_tex ? flat_normal_tex : tx.leaf_normal);
-          leaf_prog.set("u_leaf_scale", sp.leaf_scale);
-          bound = true;
-        }
+        const LookTextures& tx = looks[lv.textures];
+        glActiveTexture(GL_TEXTURE0);
+        glBindTexture(GL_TEXTURE_2D, lv.leaf_tex ? lv.leaf_tex : user_leaf_tex ? user_leaf_tex : tx.leaf);
+        glActiveTexture(GL_TEXTURE5);
+        glBindTexture(GL_TEXTURE_2D, lv.leaf_tex || user_leaf_tex ? flat_normal_tex : tx.leaf_normal);
+        leaf_prog.set("u_leaf_scale", lv.leaf_scale);
         leaf_prog.set("u_leaf_count", static_cast<int>(lv.leaf_count));
         glActiveTexture(GL_TEXTURE2);
         glBindTexture(GL_TEXTURE_BUFFER, lv.leaf_data.texture);
         glBindVertexArray(lv.leaf_vao);
         attrib_instance(lv.instance_vbo, static_cast<GLuint>(lv.leaf_count), r.first);
         const size_t n = lv.leaf_count * r.count;
-        glDrawElementsInstanced(GL_TRIANGLES, sp.leaf_index_count, GL_UNSIGNED_INT, nullptr, static_cast<GLsizei>(n));
+        glDrawElementsInstanced(GL_TRIANGLES, lv.leaf_index_count, GL_UNSIGNED_INT, nullptr, static_cast<GLsizei>(n));
         ++stats.draw_calls;
         if (color) {
-          stats.triangles += static_cast<size_t>(sp.leaf_index_count / 3) * n;
+          stats.triangles += static_cast<size_t>(lv.leaf_index_count / 3) * n;
           stats.leaves += n;
         }
       }

@@ -2,9 +2,13 @@
 
 #include <unordered_map>
 
+#include "treesway/core/error.h"
+#include "treesway/render/lod_bake.h"
+#include "treesway/tree/lod.h"
+
 namespace treesway::render {
 
-void add_scene(Renderer& renderer, const Scene& scene, const BarkMeshOptions& bark) {
+void add_scene(Renderer& renderer, const Scene& scene, const BarkMeshOptions& bark, bool levels_of_detail) {
   renderer.clear();
   // Scene::tree documents that instances of one species and seed share their rest Tree, so
   // the Tree's address identifies a template: its mesh is built and uploaded once.
@@ -15,8 +19,24 @@ void add_scene(Renderer& renderer, const Scene& scene, const BarkMeshOptions& ba
     if (it == species_of.end()) {
       const auto& leaves = scene.desc().trees[i].params.leaves;
       const SpeciesLook look = species_look(scene.desc().trees[i].params);
-      const size_t id = renderer.add_species(t, build_bark_mesh(t.skeleton, bark), build_leaf_model(leaves.aspect, leaves.crossed),
-                                             look);
+      const Mesh bark_mesh = build_bark_mesh(t.skeleton, bark);
+      const Mesh leaf_model = build_leaf_model(leaves.aspect, leaves.crossed);
+      const size_t id = renderer.add_species(t, bark_mesh, leaf_model, look);
+      if (levels_of_detail && scene.tree_count() > 1) {
+        // LOD1 and LOD2 (tree/lod.h) on the same skeleton; LOD2's cluster cards textured by
+        // the renderer from the full leaves (render/lod_bake.h). Without meshoptimizer (the
+        // browser build) there are none: full detail reaches down to the impostors.
+        try {
+          const TreeLods lods = build_tree_lods(t, bark_mesh, leaf_model);
+          for (int l = 1; l < kLodLevels; ++l) {
+            const LodLevel& L = lods.levels[static_cast<size_t>(l)];
+            const Image card = L.cards ? bake_card_texture(t, lods, look) : Image{};
+            renderer.set_species_level(id, l == 1 ? DetailLevel::lod1 : DetailLevel::lod2, L.bark, L.leaves, L.leaf_model,
+                                       lod_look(look, lods, l), L.cards ? &card : nullptr);
+          }
+        } catch (const RuntimeError&) {
+        }
+      }
       it = species_of.emplace(&t, id).first;
     }
     renderer.add_tree(it->second, scene.instance_matrix(i));

@@ -197,3 +197,45 @@ TEST(Forest, TenThousandTreesRenderHeadless) {
   const Image ground = g.draw(cam, bare);
   EXPECT_GT(double(differing(img, ground)) / double(128 * 72), 0.1) << "the trees cover part of the frame";
 }
+
+// A coarser mesh level (as tree/lod.h's LOD1: a thinner bark mesh, half the leaves) is drawn
+// between full and impostor, reads fewer matrices, and culls like the others.
+TEST(Forest, MeshLevelsAreDrawnBetweenFullAndImpostor) {
+  Grove g(9, 2.5f, 160, 90);
+  Leaves half;
+  const Leaves& all = g.tree.leaves;
+  for (size_t i = 0; i < all.count(); i += 2) {
+    half.segment.push_back(all.segment[i]);
+    half.position.push_back(all.position[i]);
+    half.rotation.push_back(all.rotation[i]);
+    half.size.push_back(all.size[i] * 1.4f);
+    half.tint.push_back(all.tint[i]);
+    half.phase.push_back(all.phase[i]);
+  }
+  Mesh bark = test::tube_mesh(g.tree.skeleton, 3);
+  g.renderer.set_species_level(0, render::DetailLevel::lod1, bark, half, test::leaf_quad(), {});
+  ASSERT_TRUE(g.renderer.has_level(0, render::DetailLevel::lod1));
+  ASSERT_FALSE(g.renderer.has_level(0, render::DetailLevel::lod2));
+  render::Camera cam;
+  cam.eye = Vec3(0.0f, -14.0f, 1.8f);
+  cam.target = Vec3(0.0f, 0.0f, 1.8f);
+  cam.fov_deg = 50.0f;
+  render::DrawOptions d;
+  d.lod.lod1_px = 70.0f;
+  d.lod.lod2_px = 50.0f;
+  d.lod.impostor_px = 30.0f;
+  const Image a = g.draw(cam, d);
+  const auto s = g.renderer.stats();
+  EXPECT_GT(s.per_level[0], 0u);
+  EXPECT_GT(s.per_level[1], 0u);
+  EXPECT_EQ(s.per_level[2], 0u) << "a level the species lacks is skipped";
+  d.lod.cull = false;
+  EXPECT_EQ(differing(a, g.draw(cam, d)), 0u);
+  // Pinned to lod1: every tree in view reads the segments of its mesh only (here all of them:
+  // the thin tube keeps every segment), and half the leaves are drawn.
+  d.lod.cull = true;
+  d.lod.pin = 1;
+  d.shadows = false;
+  g.draw(cam, d);
+  EXPECT_EQ(g.renderer.stats().leaves, g.renderer.stats().visible * half.count());
+}

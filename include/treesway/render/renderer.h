@@ -60,7 +60,8 @@ struct LodOptions {
   int pin = -1;
   /// Projected heights (pixels) below which a tree leaves full for LOD1, LOD1 for LOD2, LOD2
   /// for the impostor. Must be positive and descending.
-  float lod1_px = 420.0f, lod2_px = 240.0f, impostor_px = 130.0f;
+  /// LOD1 and LOD2 follow tree/lod.h's switching heights (LodOptions::switch_height_px).
+  float lod1_px = 360.0f, lod2_px = 160.0f, impostor_px = 100.0f;
   /// Cross-fade band: within a factor (1 + fade) either side of a threshold both levels are
   /// drawn, dithered with complementary masks. 0 switches hard.
   float fade = 0.2f;
@@ -158,10 +159,13 @@ class Renderer {
   /// and only the segments a tree's level reads). The source and the poses it returns must
   /// stay valid until the next render(); clear() drops it. scene_view.h's update_poses sets it.
   void set_pose_source(PoseSource source);
-  /// Gives species `species` a coarser mesh level (lod1 or lod2): a bark mesh over the same
-  /// skeleton (MeshVertex segment and weight, as build_bark_mesh) and the leaves it keeps
-  /// (indices into the species' Tree::leaves), drawn with the species' leaf model.
-  void set_species_level(size_t species, DetailLevel level, const Mesh& bark, const std::vector<uint32_t>& leaves);
+  /// Gives species `species` a coarser mesh level (lod1 or lod2) on the same skeleton
+  /// (tree/lod.h's LodLevel): a bark mesh (MeshVertex segment and weight, as build_bark_mesh),
+  /// its own leaves (on the species' skeleton) drawn with `leaf_model` in `look`
+  /// (render/lod_bake.h lod_look); `leaf_texture` (RGBA), when given, replaces the leaf texture
+  /// for them (LOD2's cluster cards, bake_card_texture) and keeps its colours.
+  void set_species_level(size_t species, DetailLevel level, const Mesh& bark, const Leaves& leaves, const Mesh& leaf_model,
+                         const SpeciesLook& look, const Image* leaf_texture = nullptr);
   /// True when species `species` has mesh level `level` (full always; lod1/lod2 when set).
   bool has_level(size_t species, DetailLevel level) const;
   void set_instance_matrix(size_t tree, const Mat4& instance_matrix);

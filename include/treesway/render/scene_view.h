@@ -10,7 +10,9 @@
 namespace treesway::render {
 
 /// Adds every tree of `scene` to `renderer` (after clearing it). Renderer tree i = scene tree i.
-void add_scene(Renderer& renderer, const Scene& scene, const BarkMeshOptions& bark = {});
+/// With `levels_of_detail` and more than one tree, each template also gets its LOD1 and LOD2
+/// meshes (tree/lod.h; LOD2's card texture baked by render/lod_bake.h), built once here.
+void add_scene(Renderer& renderer, const Scene& scene, const BarkMeshOptions& bark = {}, bool levels_of_detail = true);
 /// Points the renderer at the scene's current poses (Renderer::set_pose_source): each render()
 /// reads them for the trees it draws. `scene` must outlive the renderer's use of it (until
 /// the next add_scene, set_pose_source or clear).

@@ -153,8 +153,10 @@ struct BranchState {
 class BeamSolver final : public TreeSolver {
  public:
   /// `kernels`: the SIMD level to run (sway_kernels; all give the same bits).
+  /// `leaf_rotations` false: the pose starts with no leaf rotations (every leaf at rest, Pose),
+  /// for scenes that allocate them only when the leaves move.
   BeamSolver(std::shared_ptr<const BeamModel> model, const Tree& tree,
-             const SwayKernels& kernels = sway_kernels(SimdLevel::Avx512));
+             const SwayKernels& kernels = sway_kernels(SimdLevel::Avx512), bool leaf_rotations = true);
 
   void step(double t, double dt, const WindSampler& wind) override;
   const Pose& pose() const override { return pose_; }
@@ -192,6 +194,9 @@ class BeamSolver final : public TreeSolver {
   /// The factor the last step scaled the fading levels' state by (1 when none fades; 0 on
   /// the step they stopped).
   float last_fade_ratio() const { return last_fade_ratio_; }
+  /// How much of the fading levels' motion is left: smoothstep of the share of the blend
+  /// left (1 when none fades).
+  float fade_factor() const;
   /// Whether every segment's pose is current (no dropped level, or complete_pose ran).
   bool pose_complete() const { return pose_complete_; }
   /// Poses the dropped levels rigidly on their parents (a quaternion product a segment).

@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <string>
 
+#include "gl/gl_context.h"
 #include "gl/test_tree.h"
 #include "treesway/core/error.h"
 #include "treesway/render/crown_fill.h"
@@ -19,10 +20,7 @@ using render::Image;
 
 namespace {
 
-render::EglContext& context() {
-  static render::EglContext ctx;
-  return ctx;
-}
+render::EglContext& context() { return test::gl_context(); }
 
 Image blank(int w, int h) { return Image(w, h, 4); }
 void cover(Image& img, int x, int y) { img.at(x, y)[3] = 255; }

@@ -6,6 +6,7 @@
 #include <cstdlib>
 
 #include "gl/test_tree.h"
+#include "gl/gl_context.h"
 #include "treesway/render/egl_context.h"
 #include "treesway/render/impostor.h"
 #include "treesway/render/renderer.h"
@@ -15,10 +16,7 @@ using render::Image;
 
 namespace {
 
-render::EglContext& context() {
-  static render::EglContext ctx;  // one per process: creating contexts is slow on llvmpipe
-  return ctx;
-}
+render::EglContext& context() { return test::gl_context(); }
 
 // Shortened under the sanitizer build (its runner sets TREESWAY_SANITIZED), where GL is ~10x slower.
 bool short_run() { return std::getenv("TREESWAY_SANITIZED") != nullptr; }

@@ -16,6 +16,7 @@
 #include <filesystem>
 #include <string>
 
+#include "gl/gl_context.h"
 #include "treesway/render/egl_context.h"
 #include "treesway/render/lod_bake.h"
 #include "treesway/render/renderer.h"
@@ -27,10 +28,7 @@ using render::Image;
 
 namespace {
 
-render::EglContext& context() {
-  static render::EglContext ctx;  // one per process: creating contexts is slow on llvmpipe
-  return ctx;
-}
+render::EglContext& context() { return test::gl_context(); }
 
 struct Species {
   TreeParams params;

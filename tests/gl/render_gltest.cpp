@@ -9,6 +9,7 @@
 #include <fstream>
 
 #include "gl/test_tree.h"
+#include "gl/gl_context.h"
 #include "treesway/core/error.h"
 #include "treesway/render/egl_context.h"
 #include "treesway/render/renderer.h"
@@ -20,10 +21,7 @@ using render::Image;
 
 namespace {
 
-render::EglContext& context() {
-  static render::EglContext ctx;  // one per process: creating contexts is slow on llvmpipe
-  return ctx;
-}
+render::EglContext& context() { return test::gl_context(); }
 
 struct Rig {
   Tree tree = test::small_tree();

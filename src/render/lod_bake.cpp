@@ -9,6 +9,17 @@
 namespace treesway::render {
 namespace {
 
+// The leaves on a transparent background: no bark, ground, sky or shadows (what a card shows).
+DrawOptions leaves_alone() {
+  DrawOptions d;
+  d.bark = false;
+  d.ground = false;
+  d.sky = false;
+  d.shadows = false;
+  d.transparent = true;
+  return d;
+}
+
 /// Colour of partly covered pixels divided by their coverage (the resolve blended them with
 /// the transparent black background), then spread into empty pixels from covered neighbours
 /// (a few passes), so that texture filtering at the outline mixes in leaf colour, not black.
@@ -72,12 +83,7 @@ Vec3 draw_mean(const Skeleton& sk, const Leaves& leaves, const Mesh& model, cons
   bark.vertices.assign(3, MeshVertex{Vec3(0.0f), Vec3(0.0f, 0.0f, 1.0f), Vec2(0.0f), 0u, 1.0f});
   bark.indices = {0, 1, 2};
   r.add_tree(r.add_species(t, bark, model, look), Mat4(1.0f));
-  DrawOptions d;
-  d.bark = false;
-  d.ground = false;
-  d.sky = false;
-  d.shadows = false;
-  d.transparent = true;
+  const DrawOptions d = leaves_alone();
   Vec3 sum(0.0f);
   const Vec3 dirs[2] = {glm::normalize(Vec3(0.0f, -1.0f, 0.35f)), glm::normalize(Vec3(1.0f, 0.0f, 0.35f))};
   for (const Vec3& dir : dirs) {
@@ -172,12 +178,7 @@ Image bake_card_texture(const Tree& tree, const TreeLods& lods, const SpeciesLoo
   const float depth = std::max(cl.length, cl.width) + 1.0f;
   cam.near_m = std::max(dist - depth, 1e-3f);
   cam.far_m = dist + depth;
-  DrawOptions d;
-  d.bark = false;
-  d.ground = false;
-  d.sky = false;
-  d.shadows = false;
-  d.transparent = true;
+  const DrawOptions d = leaves_alone();
   r.render(cam, d);
   Image img = r.read_pixels_rgba();
   unpremultiply_and_bleed(img);

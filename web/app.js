@@ -7,8 +7,8 @@ const pageStart = performance.now();
 const $ = (id) => document.getElementById(id);
 
 // The worker first, so that the .wasm downloads, compiles and grows the first tree while this
-// thread loads three.js and sets up WebGL.
-const worker = new Worker(new URL('./sim_worker.js' + location.search, import.meta.url), { type: 'module' });
+// thread loads three.js and sets up WebGL: index.html's inline script has started it already.
+const worker = window.tswWorker ?? new Worker(new URL('./sim_worker.js' + location.search, import.meta.url), { type: 'module' });
 let nextReq = 1;
 const pending = new Map();
 function call(type, payload = {}, transfer = []) {
@@ -17,8 +17,10 @@ function call(type, payload = {}, transfer = []) {
   return new Promise((resolve, reject) => pending.set(req, { resolve, reject }));
 }
 const hello = new Promise((resolve, reject) => { worker.helloHandlers = { resolve, reject }; });
+let workerPong;
+const pong = new Promise((resolve) => { workerPong = resolve; });
 const timing = { pageStart };
-worker.onerror = (e) => { $('message').textContent = `the solver's worker failed: ${e.message}`; };
+worker.onerror = (e) => { $('message').textContent = `the solver's worker failed: ${e.message}`; showPanel(); };
 worker.onmessage = (e) => {
   const m = e.data;
   if (m.type === 'reply') {
@@ -27,26 +29,38 @@ worker.onmessage = (e) => {
     if (m.ok) p.resolve(m.value); else p.reject(new Error(m.error));
   } else if (m.type === 'pose') {
     onPose?.(m);
+  } else if (m.type === 'started') {
+    timing.workerStarted = performance.now();
+  } else if (m.type === 'pong') {
+    timing.workerHasScene = performance.now();
+    workerPong();
   } else if (m.type === 'hello') {
     timing.moduleReady = performance.now();
     worker.helloHandlers.resolve(m);
   } else if (m.type === 'fatal') {
     $('message').textContent = m.message;
+    showPanel();
     worker.helloHandlers.reject(new Error(m.message));
   } else if (m.type === 'error') {
     $('message').textContent = m.message;
+    showPanel();
     api.error = m.message;
   }
 };
 let onPose = null;
+for (const e of worker.early ?? []) worker.onmessage(e);
+delete worker.early;
 
-// The WebGL context too, before three.js arrives: starting it (SwiftShader's, in headless
-// Chromium) takes a while on a loaded machine, and this overlaps it with three.js's download.
-const pageParams = new URLSearchParams(location.search);
-const canvas = document.createElement('canvas');
-const gl = canvas.getContext('webgl2', { antialias: pageParams.get('aa') !== '0', preserveDrawingBuffer: true,
-                                         alpha: false, depth: true, stencil: false, premultipliedAlpha: true });
-timing.contextReady = performance.now();
+// The panel, plots and stats line are shown once the tree's first frame is done on the GPU
+// (or on an error), index.html's "loading" class.
+let panelShown = false;
+function showPanel() {
+  if (panelShown) return;
+  panelShown = true;
+  timing.panelShown = performance.now();
+  document.body.classList.remove('loading');
+}
+
 
 const DT = 1 / 60;             // s per solver step (the worker steps in real time)
 const TEX_W = 2048;            // TSW_TEXTURE_WIDTH: 2 texels per segment, 1024 segments a row
@@ -114,19 +128,35 @@ function sceneText() {
   return lines.join('\n');
 }
 
-// The first scene goes to the worker now; three.js loads meanwhile.
+// The first scene goes to the worker now, and it grows the tree while three.js loads. But
+// creating the WebGL context (below) blocks this thread for seconds on a loaded machine, and
+// meanwhile a worker that has not started cannot, nor get the messages this thread posted to
+// it before (they wait in this thread's queue): so the context waits until the worker has
+// answered a ping sent after the scene (or 3 s).
 let sceneId = 0;
 let treePromise = requestTree();
 showOutputs();
+worker.postMessage({ type: 'ping' });
+await Promise.race([pong, new Promise((resolve) => setTimeout(resolve, 3000))]);
+
+// Then the WebGL context, before three.js arrives: starting it (SwiftShader's, in headless
+// Chromium) takes a while on a loaded machine, and this overlaps it with three.js's download.
+const pageParams = new URLSearchParams(location.search);
+const canvas = document.createElement('canvas');
+const gl = canvas.getContext('webgl2', { antialias: pageParams.get('aa') !== '0', preserveDrawingBuffer: true,
+                                         alpha: false, depth: true, stencil: false, premultipliedAlpha: true });
+timing.contextReady = performance.now();
 
 // ---- three.js scene ----
-const THREE = await import('three');
-const { OrbitControls } = await import('three/addons/controls/OrbitControls.js');
+// Both modules at once (index.html preloads them while this script waits for the WebGL
+// context): OrbitControls would otherwise be requested only after three.js had run.
+const [THREE, { OrbitControls }] = await Promise.all([import('three'), import('three/addons/controls/OrbitControls.js')]);
 timing.threeLoaded = performance.now();
 const renderer = new THREE.WebGLRenderer({ canvas, context: gl });
 renderer.setPixelRatio(Math.min(window.devicePixelRatio, 2));
 renderer.setSize(window.innerWidth, window.innerHeight);
-$('view').appendChild(renderer.domElement);
+// The canvas joins the page with its first frame (showFirstFrame below): an empty canvas on
+// screen before would cost the compositor a frame for nothing.
 const SKY = new THREE.Color(0.62, 0.78, 0.92);
 const scene = new THREE.Scene();
 scene.background = SKY;
@@ -135,13 +165,6 @@ camera.up.set(0, 0, 1);  // treesway is +z up; the data stays in its own axes
 const controls = new OrbitControls(camera, renderer.domElement);
 controls.enableDamping = true;
 const SUN = new THREE.Vector3(-0.4, -0.6, 0.7).normalize();
-scene.add(new THREE.HemisphereLight(0xdfeeff, 0x4a4030, 1.2).translateZ(10));
-const sunLight = new THREE.DirectionalLight(0xfff4e0, 1.6);
-sunLight.position.copy(SUN).multiplyScalar(50);
-scene.add(sunLight);
-const ground = new THREE.Mesh(new THREE.CircleGeometry(200, 64), new THREE.MeshLambertMaterial({ color: 0x8a9a62 }));
-ground.position.z = -0.01;
-scene.add(ground);
 timing.rendererReady = performance.now();
 
 const COMMON = /* glsl */ `
@@ -228,6 +251,44 @@ void main() {
 }
 `;
 
+// The ground: flat and evenly lit, so one colour (what three.js's Lambert material with the
+// hemisphere and sun lights the page had gave it: sRGB 112, 126, 79); a two-line shader
+// instead of three.js's lit material, which cost a software renderer seconds to compile.
+const groundMaterial = new THREE.ShaderMaterial({
+  vertexShader: 'void main() { gl_Position = projectionMatrix * viewMatrix * modelMatrix * vec4(position, 1.0); }',
+  fragmentShader: 'void main() { gl_FragColor = vec4(112.0, 126.0, 79.0, 255.0) / 255.0; }',
+});
+const ground = new THREE.Mesh(new THREE.CircleGeometry(200, 64), groundMaterial);
+ground.position.z = -0.01;
+scene.add(ground);
+// One bark and one leaf material for every tree (a new tree sets their uniforms), so their
+// programs are compiled once, here, while the worker still grows the first tree: with
+// KHR_parallel_shader_compile the GPU process compiles them without this thread waiting,
+// and the first frame (below) waits only until they are ready.
+const treeUniforms = () => ({ uPose: { value: null }, uRest: { value: null }, uSun: { value: SUN },
+                              uColor: { value: new THREE.Vector3() } });
+const barkMaterial = new THREE.ShaderMaterial({ vertexShader: barkVertex, fragmentShader: barkFragment, uniforms: treeUniforms() });
+const leafMaterial = new THREE.ShaderMaterial({ vertexShader: leafVertex, fragmentShader: leafFragment, uniforms: treeUniforms(),
+                                                side: THREE.DoubleSide });
+const programsReady = (() => {
+  const warm = new THREE.Scene();
+  const barkGeo = new THREE.BufferGeometry();
+  for (const [name, n] of [['position', 3], ['normal', 3], ['aSeg', 1], ['aWeight', 1]])
+    barkGeo.setAttribute(name, new THREE.BufferAttribute(new Float32Array(3 * n), n));
+  const leafGeo = new THREE.InstancedBufferGeometry();
+  for (const [name, n] of [['position', 3], ['normal', 3], ['uv', 2]])
+    leafGeo.setAttribute(name, new THREE.BufferAttribute(new Float32Array(3 * n), n));
+  for (const name of ['iA', 'iRot', 'iB', 'iFlutter']) leafGeo.setAttribute(name, new THREE.InstancedBufferAttribute(new Float32Array(4), 4));
+  warm.add(new THREE.Mesh(barkGeo, barkMaterial), new THREE.Mesh(leafGeo, leafMaterial), ground.clone());
+  return renderer.compileAsync(warm, camera).then(() => {
+    timing.programsReady = performance.now();
+    barkGeo.dispose();
+    leafGeo.dispose();
+  });
+})();
+let programsAreReady = false;
+programsReady.then(() => { programsAreReady = true; });
+
 let live = null;  // { id, bark, leaves, pose, rest, flutter, info, ... }
 let pendingPose = null;  // the newest pose from the worker not drawn yet
 const plots = { wind: [], tip: [] };
@@ -246,9 +307,11 @@ function buildTree(g) {
   const rest = floatTexture(g.rest, g.texels);
   const pose = floatTexture(g.pose, g.texels);
   const info = Array.from(g.info);
-  const uniforms = (color) => ({
-    uPose: { value: pose }, uRest: { value: rest }, uSun: { value: SUN }, uColor: { value: new THREE.Vector3(...color) },
-  });
+  for (const [m, color] of [[barkMaterial, info.slice(3, 6)], [leafMaterial, info.slice(6, 9)]]) {
+    m.uniforms.uPose.value = pose;
+    m.uniforms.uRest.value = rest;
+    m.uniforms.uColor.value.set(...color);
+  }
   const inter = new THREE.InterleavedBuffer(g.bark, 8);
   const barkGeo = new THREE.BufferGeometry();
   barkGeo.setAttribute('position', new THREE.InterleavedBufferAttribute(inter, 3, 0));
@@ -256,9 +319,7 @@ function buildTree(g) {
   barkGeo.setAttribute('aSeg', new THREE.InterleavedBufferAttribute(inter, 1, 6));
   barkGeo.setAttribute('aWeight', new THREE.InterleavedBufferAttribute(inter, 1, 7));
   barkGeo.setIndex(new THREE.BufferAttribute(g.barkIndex, 1));
-  const bark = new THREE.Mesh(barkGeo, new THREE.ShaderMaterial({
-    vertexShader: barkVertex, fragmentShader: barkFragment, uniforms: uniforms(info.slice(3, 6)),
-  }));
+  const bark = new THREE.Mesh(barkGeo, barkMaterial);
   bark.frustumCulled = false;  // positions come from the pose texture
 
   let leaves = null, flutter = null;
@@ -282,10 +343,7 @@ function buildTree(g) {
     flutter.dynamic = g.flutter != null;
     geo.setAttribute('iFlutter', flutter);
     geo.instanceCount = g.nl;
-    leaves = new THREE.Mesh(geo, new THREE.ShaderMaterial({
-      vertexShader: leafVertex, fragmentShader: leafFragment,
-      uniforms: uniforms(info.slice(6, 9)), side: THREE.DoubleSide,
-    }));
+    leaves = new THREE.Mesh(geo, leafMaterial);
     leaves.frustumCulled = false;
   }
   return { bark, leaves, pose, rest, texels: g.texels, flutter, info, nl: g.nl, ns: g.ns, kernels: g.kernels,
@@ -296,8 +354,7 @@ function disposeTree(t) {
   for (const m of [t.bark, t.leaves]) {
     if (!m) continue;
     scene.remove(m);
-    m.geometry.dispose();
-    m.material.dispose();
+    m.geometry.dispose();  // the materials stay: the next tree uses them
   }
   t.pose.dispose();
   t.rest.dispose();
@@ -474,14 +531,23 @@ function frame(now) {
   // A new tree is drawn from its first stepped pose on (it moves from its first frame), and
   // that first frame draws the bark alone: the leaves (the heavy part of a software-rendered
   // frame) join in the next one.
-  // Nothing is drawn before the first tree arrives: a frame of the bare ground costs as much
-  // shader compiling and rasterising as the bark on a software renderer.
-  const waiting = !live || live.steps === 0;
+  // Nothing is drawn before the first tree arrives (a frame of the bare ground costs a
+  // software renderer as much rasterising as the bark) and its programs are compiled.
+  const waiting = !live || live.steps === 0 || !programsAreReady;
   if (live?.leaves) live.leaves.visible = live.framesDrawn > 0;
   controls.update();
   if (!waiting) {
+    if (!renderer.domElement.parentNode) $('view').appendChild(renderer.domElement);
     renderer.render(scene, camera);
+    if (!api.ready) firstFrameFence = gl.fenceSync(gl.SYNC_GPU_COMMANDS_COMPLETE, 0);
     if (live) live.framesDrawn++;
+  }
+  // When the GPU finished the first frame (for the record: ready above is when it was sent).
+  if (firstFrameFence && gl.getSyncParameter(firstFrameFence, gl.SYNC_STATUS) === gl.SIGNALED) {
+    timing.firstFrameDone = performance.now();
+    gl.deleteSync(firstFrameFence);
+    firstFrameFence = null;
+    showPanel();
   }
   if (live) {
     // Drawn (uploaded): hand the previous arrays back and ask for the next pose.
@@ -505,10 +571,14 @@ function frame(now) {
     api.ready = true;
     api.readyMs = performance.now();
     timing.firstMovingFrame = api.readyMs;  // the bark
+    firstFrameShown();
   } else if (live && api.ready && timing.firstLeafFrame == null && live.framesDrawn > 1) {
     timing.firstLeafFrame = performance.now();
+    showPanel();
   }
-  if (live && now - perf.lastPlot > 100) {  // plots at most 10 times a second
+  // The plots and the stats line start with the leaves' frame: before, they would only add
+  // work (2-D canvases, text) to the GPU process that draws the first frames.
+  if (live && timing.firstLeafFrame != null && now - perf.lastPlot > 100) {  // plots at most 10 times a second
     perf.lastPlot = now;
     plot($('plotWind'), plots.wind, 'wind at 2/3 height', 'm/s', '#2b6cb0');
     plot($('plotTip'), plots.tip, 'top displacement (main axis through the crown)', 'm', '#2f7d32');
@@ -521,7 +591,7 @@ function frame(now) {
     perf.frames = 0;
     perf.frameMs = perf.workMs = 0;
     perf.windowStart = now;
-    if (live) {
+    if (live && api.ready) {
       const p = perf.physics;
       $('stats').textContent =
         `physics ${p.stepsPerSec.toFixed(1)} steps/s (dt 1/60 s; one step ${p.stepMs.toFixed(2)} ms, ` +
@@ -538,7 +608,18 @@ window.addEventListener('resize', () => {
   renderer.setSize(window.innerWidth, window.innerHeight);
 });
 
-hello.then((h) => { fillControls(h); kernels = h.kernels; timing.moduleMs = h.moduleMs; }, () => {});
-treePromise.then((g) => { timing.treeArrived = performance.now(); timing.treeBuildMs = g.buildMs; showTree(g); },
-                 (e) => { $('message').textContent = e.message; });
+// The full preset and Beaufort lists replace index.html's defaults after the first frame
+// (the page's layout and raster work would otherwise compete with it).
+let firstFrameFence = null;
+let firstFrameShown;
+const firstFrame = new Promise((resolve) => { firstFrameShown = resolve; });
+hello.then((h) => { kernels = h.kernels; timing.moduleMs = h.moduleMs; }, () => {});
+Promise.all([hello, firstFrame]).then(([h]) => fillControls(h), () => {});
+treePromise.then((g) => {
+  timing.treeArrived = performance.now();
+  timing.treeBuildMs = g.buildMs;
+  // The worker's marks, on this page's clock.
+  for (const [k, v] of Object.entries(g.marks ?? {})) timing['worker_' + k] = v - performance.timeOrigin;
+  showTree(g);
+}, (e) => { $('message').textContent = e.message; showPanel(); });
 requestAnimationFrame(frame);

@@ -21,10 +21,28 @@ const SIMD_PROBE = new Uint8Array([0, 97, 115, 109, 1, 0, 0, 0, 1, 5, 1, 96, 0, 
 const asked = new URL(self.location.href).searchParams.get('wasm');
 const simd = asked === 'portable' ? false : asked === 'simd' ? true : WebAssembly.validate(SIMD_PROBE);
 
+// Wall-clock marks (ms since the epoch) of the worker's start-up, for the page's load record
+// (the page subtracts its own performance.timeOrigin).
+const epoch = () => performance.timeOrigin + performance.now();
 const t0 = performance.now();
+const marks = { workerCreated: performance.timeOrigin, workerStart: epoch() };
+self.postMessage({ type: 'started' });  // for the page's load record
+// The .wasm is requested at once, beside the loader script (not after it has run), and
+// compiled while it downloads; Emscripten's loader is handed the instance.
+const wasmUrl = new URL(simd ? './treesway_web_simd.wasm' : './treesway_web.wasm', import.meta.url);
+const wasmFetch = fetch(wasmUrl);
 const ready = (async () => {
   const { default: create } = await import(simd ? './treesway_web_simd.js' : './treesway_web.js');
-  const M = await create();  // fetches and compiles the .wasm while it downloads (instantiateStreaming)
+  const M = await new Promise((resolve, reject) => {
+    create({
+      instantiateWasm(imports, receive) {
+        WebAssembly.instantiateStreaming(wasmFetch, imports)
+          .catch(() => fetch(wasmUrl).then((r) => r.arrayBuffer()).then((b) => WebAssembly.instantiate(b, imports)))
+          .then((r) => receive(r.instance, r.module), reject);
+        return {};
+      },
+    }).then(resolve, reject);
+  });
   M.FS.mkdir('/scene');
   return M;
 })();
@@ -142,8 +160,10 @@ function tick() {
 const handlers = {
   scene({ id, text, treeText }) {
     const t = performance.now();
+    if (id === 1) marks.treeStart = epoch();
     const sim = newSim('/scene/scene.toml', text, treeText);
     const built = performance.now() - t;
+    if (id === 1) marks.treeGrown = epoch();
     if (live) M._tsw_sim_free(live.sim);
     const [g, transfer] = geometry(sim);
     live = { sim, id, start: performance.now(), done: 0, texels: g.texels, nl: g.nl, posted: M._tsw_series_length(sim),
@@ -152,6 +172,7 @@ const handlers = {
     wanted = false;
     g.buildMs = built;
     g.packMs = performance.now() - t - built;
+    g.marks = { ...marks };
     schedule(0);
     return [g, transfer];
   },
@@ -193,6 +214,10 @@ const handlers = {
 
 self.onmessage = async (e) => {
   const m = e.data;
+  if (m.type === 'ping') {  // answered at once: the page then knows its earlier messages arrived
+    self.postMessage({ type: 'pong' });
+    return;
+  }
   if (m.type === 'want') {
     if (m.pose) pool.pose.push(m.pose);
     if (m.flutter) pool.flutter.push(m.flutter);
@@ -213,9 +238,15 @@ self.onmessage = async (e) => {
 
 ready.then((mod) => {
   M = mod;
+  marks.moduleReady = epoch();
+  // After a scene already waiting (the first tree comes first; the page needs the preset list
+  // only after its first frame).
+  setTimeout(hello, 0);
+}, (err) => self.postMessage({ type: 'fatal', message: `the WebAssembly module did not load: ${err.message ?? err}` }));
+function hello() {
   const presets = M.UTF8ToString(M._tsw_presets()).trim().split('\n').map((l) => l.split('\t'));
   const beaufort = [];
   for (let b = 0; b <= 12; ++b) beaufort.push(M._tsw_beaufort_speed(b));
   self.postMessage({ type: 'hello', presets, beaufort, kernels: M.UTF8ToString(M._tsw_kernel_isa()), simd,
-                     moduleMs: performance.now() - t0 });
-}, (err) => self.postMessage({ type: 'fatal', message: `the WebAssembly module did not load: ${err.message ?? err}` }));
+                     moduleMs: marks.moduleReady - marks.workerStart });
+}

@@ -94,14 +94,18 @@ try {
   const f0 = (x) => (x == null ? '-' : x.toFixed(0));
   console.log(`  of which (ms after navigation start): app.js starts ${f0(tm.pageStart)}, WebGL context ${f0(tm.contextReady)}, ` +
               `three.js loaded ${f0(tm.threeLoaded)}, ` +
-              `WebGL renderer ${f0(tm.rendererReady)}; in the worker: module ready ${f0(tm.moduleReady)} ` +
-              `(${f0(tm.moduleMs)} ms to fetch + compile), tree grown in ${f0(tm.treeBuildMs)} ms, meshes arrived ${f0(tm.treeArrived)}`);
+              `WebGL renderer ${f0(tm.rendererReady)}, shader programs compiled ${f0(tm.programsReady)}; in the worker: ` +
+              `started ${f0(tm.worker_workerStart)}, module ready ${f0(tm.worker_moduleReady)} ` +
+              `(${f0(tm.moduleMs)} ms to fetch + compile), tree grown ${f0(tm.worker_treeStart)} -> ${f0(tm.worker_treeGrown)} ` +
+              `(${f0(tm.treeBuildMs)} ms), meshes on the page ${f0(tm.treeArrived)}`);
   console.log(`time to the first moving frame (page ready: the tree drawn, stepping): ${readyMs.toFixed(0)} ms after navigation start ` +
               `(${readyWall} ms wall from goto)`);
   // The first moving frame draws the bark; the leaves join in the next one.
   await page.waitForFunction(() => window.treesway.timing.firstLeafFrame != null, { timeout: 60000 });
   const leafMs = await page.evaluate(() => window.treesway.timing.firstLeafFrame);
-  console.log(`  the first frame with the leaves: ${leafMs.toFixed(0)} ms after navigation start`);
+  const doneMs = await page.evaluate(() => window.treesway.timing.firstFrameDone);
+  console.log(`  the first frame finished on the GPU (its fence) by ${f0(doneMs)} ms; ` +
+              `the first frame with the leaves: ${leafMs.toFixed(0)} ms after navigation start`);
   const box = await page.evaluate(() => window.treesway.upperBox());
   const clip = {
     x0: Math.max(330, Math.floor(box.x0)), x1: Math.min(W - 1, Math.ceil(box.x1)),

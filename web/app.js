@@ -146,6 +146,11 @@ const canvas = document.createElement('canvas');
 const gl = canvas.getContext('webgl2', { antialias: pageParams.get('aa') !== '0', preserveDrawingBuffer: true,
                                          alpha: false, depth: true, stencil: false, premultipliedAlpha: true });
 timing.contextReady = performance.now();
+if (!gl) {
+  $('message').textContent = 'this browser gives the page no WebGL 2 context, which it needs to draw the tree';
+  showPanel();
+  throw new Error('no WebGL 2 context');
+}
 
 // ---- three.js scene ----
 // Both modules at once (index.html preloads them while this script waits for the WebGL

@@ -128,6 +128,11 @@ function schedule(ms) {
 function tick() {
   if (!live) return;
   const s = live;
+  // The page's first tree: one step, then the clock waits until the page has taken the tree
+  // (its first 'want'). Meanwhile the page's thread waits for the GPU process (the WebGL
+  // context, the renderer), which on a 2-core machine needs the core that stepping in real
+  // time would take.
+  if (s.held && s.done >= 1) return;
   const w0 = performance.now();
   let due = Math.floor((w0 - s.start) / (DT * 1000)) - s.done;
   if (due > MAX_BEHIND) {  // too far behind: let the simulated time slip
@@ -166,7 +171,7 @@ const handlers = {
     if (id === 1) marks.treeGrown = epoch();
     if (live) M._tsw_sim_free(live.sim);
     const [g, transfer] = geometry(sim);
-    live = { sim, id, start: performance.now(), done: 0, texels: g.texels, nl: g.nl, posted: M._tsw_series_length(sim),
+    live = { sim, id, start: performance.now(), held: id === 1, done: 0, texels: g.texels, nl: g.nl, posted: M._tsw_series_length(sim),
              postedSteps: 0 };
     pool.pose.length = pool.flutter.length = 0;
     wanted = false;
@@ -222,6 +227,11 @@ self.onmessage = async (e) => {
     if (m.pose) pool.pose.push(m.pose);
     if (m.flutter) pool.flutter.push(m.flutter);
     if (live && m.id === live.id) {
+      if (live.held) {  // the page has the first tree: real time from now on
+        live.held = false;
+        live.start = performance.now() - live.done * DT * 1000;
+        schedule(0);
+      }
       wanted = true;
       if (live.done > live.postedSteps) postPose();  // else after the next step
     }

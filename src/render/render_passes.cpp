@@ -46,10 +46,16 @@ void Renderer::Impl::bind_common(ShaderProgram& p, const Mat4& view_proj, const 
   p.set("u_bump", lighting.bump_m);
 }
 
+void Renderer::Impl::draw_instanced(const gl::VertexArray& vao, GLsizei index_count, const gl::Buffer& records, Range r,
+                                    GLuint divisor, size_t instances, bool color) {
+  glBindVertexArray(vao.get());
+  attrib_instance(records.get(), divisor, r.first);
+  glDrawElementsInstanced(GL_TRIANGLES, index_count, GL_UNSIGNED_INT, nullptr, static_cast<GLsizei>(instances));
+  ++stats.draw_calls;
+  if (color) stats.triangles += static_cast<size_t>(index_count / 3) * instances;
+}
+
 void Renderer::Impl::draw_meshes(ShaderProgram& bark_prog, ShaderProgram& leaf_prog, bool color, const DrawOptions& draw) {
-  auto range_of = [&](const LevelDraws& d) {
-    return color ? Range{0, d.color_count()} : Range{d.color_only.size(), d.shadow_count()};
-  };
   if (draw.bark) {
     bark_prog.use();
     bark_prog.set("u_flat", draw.wireframe ? 1 : 0);
@@ -60,7 +66,7 @@ void Renderer::Impl::draw_meshes(ShaderProgram& bark_prog, ShaderProgram& leaf_p
       bool bound = false;
       for (size_t l = 0; l < sp.levels.size(); ++l) {
         MeshLevel& lv = sp.levels[l];
-        const Range r = range_of(draws[si][l]);
+        const Range r = draws[si][l].pass(color);
         if (!lv.present || r.count == 0 || lv.bark_index_count == 0) continue;
         if (!bound) {
           glActiveTexture(GL_TEXTURE0);
@@ -74,11 +80,7 @@ void Renderer::Impl::draw_meshes(ShaderProgram& bark_prog, ShaderProgram& leaf_p
           bark_prog.set("u_base_height", sp.base_height);
           bound = true;
         }
-        glBindVertexArray(lv.bark_vao.get());
-        attrib_instance(lv.instance_vbo.get(), 1, r.first);
-        glDrawElementsInstanced(GL_TRIANGLES, lv.bark_index_count, GL_UNSIGNED_INT, nullptr, static_cast<GLsizei>(r.count));
-        ++stats.draw_calls;
-        if (color) stats.triangles += static_cast<size_t>(lv.bark_index_count / 3) * r.count;
+        draw_instanced(lv.bark_vao, lv.bark_index_count, lv.instance_vbo, r, 1, r.count, color);
       }
     }
     glDisable(GL_CULL_FACE);
@@ -92,7 +94,7 @@ void Renderer::Impl::draw_meshes(ShaderProgram& bark_prog, ShaderProgram& leaf_p
       Species& sp = species[si];
       for (size_t l = 0; l < sp.levels.size(); ++l) {
         MeshLevel& lv = sp.levels[l];
-        const Range r = range_of(draws[si][l]);
+        const Range r = draws[si][l].pass(color);
         if (!lv.present || r.count == 0 || lv.leaf_count == 0 || !lv.leaf_vao) continue;
         const LookTextures& tx = looks[lv.textures];
         glActiveTexture(GL_TEXTURE0);
@@ -103,15 +105,10 @@ void Renderer::Impl::draw_meshes(ShaderProgram& bark_prog, ShaderProgram& leaf_p
         leaf_prog.set("u_leaf_count", static_cast<int>(lv.leaf_count));
         glActiveTexture(GL_TEXTURE2);
         glBindTexture(GL_TEXTURE_BUFFER, lv.leaf_data.texture.get());
-        glBindVertexArray(lv.leaf_vao.get());
-        attrib_instance(lv.instance_vbo.get(), static_cast<GLuint>(lv.leaf_count), r.first);
+        // One instance per (tree, leaf): the tree's record advances every leaf_count instances.
         const size_t n = lv.leaf_count * r.count;
-        glDrawElementsInstanced(GL_TRIANGLES, lv.leaf_index_count, GL_UNSIGNED_INT, nullptr, static_cast<GLsizei>(n));
-        ++stats.draw_calls;
-        if (color) {
-          stats.triangles += static_cast<size_t>(lv.leaf_index_count / 3) * n;
-          stats.leaves += n;
-        }
+        draw_instanced(lv.leaf_vao, lv.leaf_index_count, lv.instance_vbo, r, static_cast<GLuint>(lv.leaf_count), n, color);
+        if (color) stats.leaves += n;
       }
     }
     glDisable(GL_SAMPLE_ALPHA_TO_COVERAGE);
@@ -124,7 +121,7 @@ void Renderer::Impl::draw_impostors(ShaderProgram& prog, bool color, const Vec3&
   for (size_t si = 0; si < species.size(); ++si) {
     Species& sp = species[si];
     const LevelDraws& d = draws[si][il];
-    const Range r = color ? Range{0, d.color_count()} : Range{d.color_only.size(), d.shadow_count()};
+    const Range r = d.pass(color);
     if (r.count == 0 || !sp.impostor.baked) continue;
     if (!used) {
       prog.use();
@@ -144,11 +141,7 @@ void Renderer::Impl::draw_impostors(ShaderProgram& prog, bool color, const Vec3&
     glBindTexture(GL_TEXTURE_2D, imp.normal.get());
     glActiveTexture(GL_TEXTURE6);
     glBindTexture(GL_TEXTURE_2D, imp.depth.get());
-    glBindVertexArray(imp.vao.get());
-    attrib_instance(imp.instance_vbo.get(), 1, r.first);
-    glDrawElementsInstanced(GL_TRIANGLES, imp.index_count, GL_UNSIGNED_INT, nullptr, static_cast<GLsizei>(r.count));
-    ++stats.draw_calls;
-    if (color) stats.triangles += static_cast<size_t>(imp.index_count / 3) * r.count;
+    draw_instanced(imp.vao, imp.index_count, imp.instance_vbo, r, 1, r.count, color);
   }
   glDisable(GL_SAMPLE_ALPHA_TO_COVERAGE);
 }

@@ -31,6 +31,11 @@ struct TreeInstance {
   std::unique_ptr<Pose> pose;  // set_pose's copy; null: the pose source or rest
 };
 
+// The instances of one (species, level) a pass draws: records [first, first + count).
+struct Range {
+  size_t first = 0, count = 0;
+};
+
 // What a frame draws of one (species, level): records ordered colour-only, both passes,
 // shadow-only, so each pass is one contiguous range.
 struct LevelDraws {
@@ -42,11 +47,8 @@ struct LevelDraws {
   }
   size_t color_count() const { return color_only.size() + both.size(); }
   size_t shadow_count() const { return both.size() + shadow_only.size(); }
-};
-
-// The instances of one (species, level) a pass draws: records [first, first + count).
-struct Range {
-  size_t first = 0, count = 0;
+  /// The records the colour pass (`color`) or the shadow pass draws.
+  Range pass(bool color) const { return color ? Range{0, color_count()} : Range{color_only.size(), shadow_count()}; }
 };
 
 struct Renderer::Impl {
@@ -96,6 +98,11 @@ struct Renderer::Impl {
   void bind_common(ShaderProgram& p, const Mat4& view_proj, const Mat4& light_vp, const Vec3& eye, bool shadows);
   void draw_meshes(ShaderProgram& bark_prog, ShaderProgram& leaf_prog, bool color, const DrawOptions& draw);
   void draw_impostors(ShaderProgram& prog, bool color, const Vec3& facing);
+  /// One instanced draw of the triangles of `vao` for `instances` instances, its per-tree
+  /// attributes read from record r.first of `records` on, advancing every `divisor` instances;
+  /// counted in stats (triangles only in the colour pass).
+  void draw_instanced(const gl::VertexArray& vao, GLsizei index_count, const gl::Buffer& records, Range r, GLuint divisor,
+                      size_t instances, bool color);
 };
 
 }  // namespace treesway::render

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <cstdlib>
+#include <cstring>
 #include <fstream>
 #include <set>
 #include <sstream>
@@ -58,6 +59,20 @@ void expect_generated(const std::string& doc, const std::string& table,
 }
 
 TEST(ParamsDocs, SimTableInSceneFormatIsGenerated) { expect_generated("docs/scene-format.md", sim::sim_params_markdown()); }
+
+TEST(ParamsDocs, TreeTablesInTreeFormatAreGenerated) {
+  const std::pair<const char*, const char*> sections[] = {
+      {"top", "src/tree/tree_param_table.cpp and src/ifs/ifs_param_table.cpp (top level)"},
+      {"trunk", "src/ifs/ifs_param_table.cpp and src/tree/tree_param_table.cpp ([trunk])"},
+      {"maps", "src/ifs/ifs_param_table.cpp ([[maps]])"},
+      {"apex", "src/ifs/ifs_param_table.cpp ([apex])"},
+      {"leaves", "src/tree/tree_param_table.cpp ([leaves])"},
+      {"shoots", "src/tree/tree_param_table.cpp ([shoots])"},
+      {"wood", "src/tree/tree_param_table.cpp ([wood])"},
+  };
+  for (const auto& [section, source] : sections)
+    expect_generated("docs/tree-format.md", tree_section_markdown(section), source);
+}
 
 TEST(ParamsDocs, WindTablesInWindFormatAreGenerated) {
   expect_generated("docs/wind-format.md", wind_params_markdown(WindSection::both),
@@ -151,7 +166,7 @@ template <class S, class Set>
 int check_tree_rows(const std::vector<config::ParamRow<S>>& rows, const std::string& section, bool array, Set set) {
   int checked = 0;
   for (const config::ParamRow<S>& r : rows) {
-    if (std::holds_alternative<bool S::*>(r.member)) continue;
+    if (std::holds_alternative<bool S::*>(r.member) || std::holds_alternative<std::monostate>(r.member)) continue;
     const double bad = r.hi + 1.0;
     const bool is_vec3 = std::holds_alternative<Vec3 S::*>(r.member);
     const bool is_int = std::holds_alternative<int S::*>(r.member) || r.whole;
@@ -186,13 +201,14 @@ int check_tree_rows(const std::vector<config::ParamRow<S>>& rows, const std::str
 
 TEST(ParamsTable, TreeValuesOutOfRangeFailFromFilesAndFromCodeAlike) {
   int n = 0;
+  n += check_tree_rows(tree_trunk_rows(), "trunk", false, [](TreeParams& p) -> TreeParams& { return p; });
   n += check_tree_rows(ifs::trunk_rows(), "trunk", false, [](TreeParams& p) -> ifs::TrunkParams& { return p.ifs.trunk; });
   n += check_tree_rows(ifs::apex_rows(), "apex", false, [](TreeParams& p) -> ifs::ApexParams& { return p.ifs.apex; });
   n += check_tree_rows(ifs::map_rows(), "maps", true, [](TreeParams& p) -> ifs::MapGroup& { return p.ifs.maps.at(0); });
   n += check_tree_rows(leaf_rows(), "leaves", false, [](TreeParams& p) -> LeafParams& { return p.leaves; });
   n += check_tree_rows(shoot_rows(), "shoots", false, [](TreeParams& p) -> ShootParams& { return p.shoots; });
   n += check_tree_rows(wood_rows(), "wood", false, [](TreeParams& p) -> WoodParams& { return p.wood; });
-  EXPECT_GE(n, 55);
+  EXPECT_GE(n, 56);
   // The drift this table removed: wood.density was [1, 5000] from a file, anything above 0
   // from code; leaves.areal_density was never checked from code.
   TreeParams p = load_preset("oak");
@@ -202,4 +218,79 @@ TEST(ParamsTable, TreeValuesOutOfRangeFailFromFilesAndFromCodeAlike) {
   p.leaves.areal_density = 9.0f;
   EXPECT_THROW(generate_tree(p, 1), InputError);
   EXPECT_NO_THROW(validate(load_preset("oak")));
+}
+
+namespace {
+// The keys of a section as the tables list them (for the docs) and as the reader accepts them
+// (its "unknown key (allowed here: ...)" message) are the same; a choice key's backticked
+// names in the docs are the names the reader allows.
+std::set<std::string> allowed_by_reader(const std::string& text, const std::string& needle) {
+  try {
+    (void)parse_tree_params(text, "keys.toml");
+  } catch (const InputError& e) {
+    const std::string m = e.what();
+    const size_t b = m.find(needle);
+    if (b == std::string::npos) return {"(no '" + needle + "' in: " + m + ")"};
+    std::set<std::string> out;
+    std::stringstream list(m.substr(b + needle.size(), m.find(')', b) - b - needle.size()));
+    for (std::string k; std::getline(list, k, ',');) out.insert(k.substr(k.find_first_not_of(' ')));
+    return out;
+  }
+  return {"(accepted)"};
+}
+
+template <class S>
+void add_keys(std::set<std::string>& keys, const std::vector<config::ParamRow<S>>& rows) {
+  for (const config::ParamRow<S>& r : rows) keys.insert(r.key);
+}
+
+// Every monostate row whose allowed_note lists backticked names is a choice: a bad name is
+// rejected and the reader's allowed names are those. Returns how many were checked.
+template <class S>
+int check_choices(const std::vector<config::ParamRow<S>>& rows, const std::string& header) {
+  int n = 0;
+  for (const config::ParamRow<S>& r : rows) {
+    if (!std::holds_alternative<std::monostate>(r.member) || !r.allowed_note || !std::strchr(r.allowed_note, '`'))
+      continue;
+    std::set<std::string> names;
+    const std::string note = r.allowed_note;
+    for (size_t b = note.find('`'); b != std::string::npos; b = note.find('`', note.find('`', b + 1) + 1))
+      names.insert(note.substr(b + 1, note.find('`', b + 1) - b - 1));
+    EXPECT_EQ(allowed_by_reader(header + r.key + " = \"no_such_name\"\n", "(allowed: "), names) << r.key;
+    ++n;
+  }
+  return n;
+}
+}  // namespace
+
+TEST(ParamsTable, TreeTablesListEveryKeyTheReaderAccepts) {
+  const std::set<std::string> sections = {"trunk", "apex", "maps", "leaves", "shoots", "wood"};
+  std::set<std::string> top;
+  add_keys(top, tree_top_rows());
+  add_keys(top, ifs::ifs_top_rows());
+  std::set<std::string> read_top = allowed_by_reader("no_such_key = 1\n", "allowed here: ");
+  for (const std::string& s : sections) read_top.erase(s);
+  EXPECT_EQ(read_top, top);
+  std::set<std::string> trunk;
+  add_keys(trunk, ifs::trunk_rows());
+  add_keys(trunk, tree_trunk_rows());
+  EXPECT_EQ(allowed_by_reader("[trunk]\nno_such_key = 1\n", "allowed here: "), trunk);
+  std::set<std::string> keys;
+  add_keys(keys, ifs::apex_rows());
+  EXPECT_EQ(allowed_by_reader("[apex]\nno_such_key = 1\n", "allowed here: "), keys);
+  keys.clear();
+  add_keys(keys, ifs::map_rows());
+  EXPECT_EQ(allowed_by_reader("[[maps]]\nno_such_key = 1\n", "allowed here: "), keys);
+  keys.clear();
+  add_keys(keys, leaf_rows());
+  EXPECT_EQ(allowed_by_reader("[leaves]\nno_such_key = 1\n", "allowed here: "), keys);
+  keys.clear();
+  add_keys(keys, shoot_rows());
+  EXPECT_EQ(allowed_by_reader("[shoots]\nno_such_key = 1\n", "allowed here: "), keys);
+  keys.clear();
+  add_keys(keys, wood_rows());
+  EXPECT_EQ(allowed_by_reader("[wood]\nno_such_key = 1\n", "allowed here: "), keys);
+  const int choices = check_choices(ifs::ifs_top_rows(), "") + check_choices(tree_trunk_rows(), "[trunk]\n") +
+                      check_choices(leaf_rows(), "[leaves]\n");
+  EXPECT_EQ(choices, 4);  // pattern, bark, shape, season
 }

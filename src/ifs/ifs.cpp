@@ -144,7 +144,7 @@ void check_contraction(const IfsParams& p) {
 }
 
 void validate(const IfsParams& p) {
-  require_range(p.depth, 0, 8, "depth");
+  config::check_rows(p, ifs_top_rows(), "");
   config::check_rows(p.trunk, trunk_rows(), "trunk.");
   for (const MapGroup& g : p.maps) {
     config::check_rows(g, map_rows(), "", g.where);

@@ -17,10 +17,10 @@ namespace {
 // Each section's plain keys come from its table (ifs/ifs_param_table.h,
 // tree/tree_param_table.h), which validate(TreeParams) checks values set from code against.
 
-void read_trunk(config::Table& t, ifs::TrunkParams& p, Vec3& bark_color, BarkPattern& bark) {
+void read_trunk(config::Table& t, ifs::TrunkParams& p, TreeParams& tree) {
   config::read_rows(t, p, ifs::trunk_rows());
-  bark_color = t.vec3("bark_color", bark_color, 0.0, 1.0);
-  bark = parse_bark_pattern(t.choice("bark", to_string(bark), {"auto", "furrowed", "plated", "birch", "ridged", "scaly", "smooth"}));
+  config::read_rows(t, tree, tree_trunk_rows());
+  tree.bark = parse_bark_pattern(t.choice("bark", to_string(tree.bark), {"auto", "furrowed", "plated", "birch", "ridged", "scaly", "smooth"}));
   t.finish();
 }
 
@@ -76,8 +76,8 @@ TreeParams parse_tree_params(const std::string& text, const std::string& source_
   p.ifs.pattern = pattern == "sympodial"     ? ifs::Pattern::sympodial
                   : pattern == "dichotomous" ? ifs::Pattern::dichotomous
                                              : ifs::Pattern::monopodial;
-  p.ifs.depth = root.integer("depth", p.ifs.depth, 0, 8);
-  if (auto t = root.table("trunk")) read_trunk(*t, p.ifs.trunk, p.bark_color, p.bark);
+  config::read_rows(root, p.ifs, ifs::ifs_top_rows());
+  if (auto t = root.table("trunk")) read_trunk(*t, p.ifs.trunk, p);
   p.ifs.apex.where = root.where("apex");
   if (auto t = root.table("apex")) read_apex(*t, p.ifs.apex);
   auto maps = root.tables("maps");

@@ -20,6 +20,9 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <tuple>
+#include <utility>
+#include <vector>
 
 #include "treesway/core/det_math.h"
 #include "treesway/core/error.h"
@@ -113,42 +116,66 @@ ModeStep mode_step(double w, double z, double dt) {
   return m;
 }
 
-BeamModel::BeamModel(const Tree& tree, const WoodParams& wood, const SimParams& sim) {
-  const Skeleton& sk = tree.skeleton;
-  const size_t n = sk.size();
-  TREESWAY_CHECK(n > 0 && !sk.branches.empty(), "a tree needs at least one segment and one branch");
-  validate(wood);  // the ranges a tree file allows
-  zeta_ = wood.damping_ratio;
-  max_bend_ = static_cast<float>(radians(sim.max_bend_deg));
-  lattice_n_ = sim.wind_lattice;
-  validate_sim_params(sim);
-  inv_ur_ = sim.leaf_reconfiguration_speed > 0.0 ? static_cast<float>(1.0 / sim.leaf_reconfiguration_speed) : 0.0f;
-  const double E = wood.youngs_modulus, rho = wood.density;
+namespace {
 
-  // Leaves: mass and drag added to their segment. Blade area ~ an ellipse of length `size`
-  // and width 0.5 size: (pi / 4) 0.5 size^2. Drag on the mean orientation (factor 0.5).
-  std::vector<double> leaf_mass(n, 0.0), leaf_drag(n, 0.0);
+// The steps of BeamModel's constructor, in the order it calls them. Each is one job of the
+// Rayleigh-Ritz model building (docs/physics.md "The beam solver"); they keep the arithmetic
+// and its order exactly as one function had it, so models (and poses) are bit-identical.
+
+// Per segment: the leaves' mass and drag, which load the segment they sit on. Blade area ~ an
+// ellipse of length `size` and width 0.5 size: (pi / 4) 0.5 size^2. Drag on the mean
+// orientation (factor 0.5). Separate from the wood because leaves add mass and drag but no
+// stiffness.
+struct LeafLoads {
+  std::vector<double> mass, drag;  ///< kg, and 0.5 rho C_D A (kg/m) per segment
+};
+
+LeafLoads leaf_loads(const Tree& tree, const SimParams& sim) {
+  const size_t n = tree.skeleton.size();
+  LeafLoads out{std::vector<double>(n, 0.0), std::vector<double>(n, 0.0)};
   for (size_t l = 0; l < tree.leaves.count(); ++l) {
     const auto s = static_cast<size_t>(tree.leaves.segment[l]);
     TREESWAY_CHECK(s < n, "leaf on a segment that does not exist");
     const double area = 0.25 * kPi * 0.5 * double(tree.leaves.size[l]) * tree.leaves.size[l];
-    leaf_mass[s] += sim.leaf_areal_density * area;
-    leaf_drag[s] += 0.5 * sim.air_density * sim.leaf_drag_coefficient * area * 0.5;
+    out.mass[s] += sim.leaf_areal_density * area;
+    out.drag[s] += 0.5 * sim.air_density * sim.leaf_drag_coefficient * area * 0.5;
   }
+  return out;
+}
 
-  std::vector<BeamSegment> segs(n);
-  shapes_.assign(n, BeamSegmentShape{});
-  branches_.resize(sk.branches.size());
-  std::vector<std::vector<int32_t>> children(sk.branches.size());
-  Vec3 lo(1e30f), hi(-1e30f);
-  for (size_t i = 0; i < n; ++i) {
+// Bad geometry is bad input (a skeleton built from code), not a bug: every later step divides
+// by lengths and radii, so reject them first, naming the segment.
+void check_segments(const Skeleton& sk) {
+  for (size_t i = 0; i < sk.size(); ++i) {
     const float L = sk.length[i], rb = sk.radius_base[i], rt = sk.radius_tip[i];
     if (!(L > 0.0f) || !(rb > 0.0f) || !(rt > 0.0f) || !std::isfinite(L) || !std::isfinite(rb) || !std::isfinite(rt))
       throw InputError("segment " + std::to_string(i) + ": length and radii must be positive and finite (length " +
                        std::to_string(L) + " m, radii " + std::to_string(rb) + ", " + std::to_string(rt) + " m)");
+  }
+}
+
+// The rest skeleton's box, padded by 15% of the height + 0.5 m: the region the tree's wind
+// lattice covers, with room for the sway.
+std::pair<Vec3, Vec3> padded_box(const Skeleton& sk) {
+  Vec3 lo(1e30f), hi(-1e30f);
+  for (size_t i = 0; i < sk.size(); ++i) {
     lo = glm::min(lo, glm::min(sk.base[i], sk.tip(i)));
     hi = glm::max(hi, glm::max(sk.base[i], sk.tip(i)));
   }
+  const float height = std::max(1.0f, hi.z - lo.z);
+  const Vec3 pad(0.15f * height + 0.5f);
+  return {lo - pad, hi + pad};
+}
+
+// The branch tree the modes hang on: each branch's segment range, parent and length, its own
+// mass (wood + leaves), then the mass it carries (its descendants added, children first, as
+// the second Ritz shape loads the branch with everything hanging on it). Checks the topology
+// the later steps rely on (parents before children). Returns each branch's children.
+std::vector<std::vector<int32_t>> link_branches(const Skeleton& sk, double rho, const std::vector<double>& leaf_mass,
+                                                std::vector<BeamBranch>& branches) {
+  const size_t n = sk.size();
+  branches.resize(sk.branches.size());
+  std::vector<std::vector<int32_t>> children(sk.branches.size());
   for (size_t b = 0; b < sk.branches.size(); ++b) {
     const Branch& br = sk.branches[b];
     TREESWAY_CHECK(br.segment_count > 0 && br.first_segment >= 0 && size_t(br.first_segment + br.segment_count) <= n,
@@ -158,7 +185,7 @@ BeamModel::BeamModel(const Tree& tree, const WoodParams& wood, const SimParams& 
       TREESWAY_CHECK(size_t(br.parent_branch) < b, "parents must come before children");
       children[br.parent_branch].push_back(static_cast<int32_t>(b));
     }
-    BeamBranch& mb = branches_[b];
+    BeamBranch& mb = branches[b];
     mb.first = br.first_segment;
     mb.count = br.segment_count;
     mb.parent_branch = br.parent_branch;
@@ -173,11 +200,21 @@ BeamModel::BeamModel(const Tree& tree, const WoodParams& wood, const SimParams& 
     mb.mass = m;
     mb.length = len;
   }
-  for (size_t b = sk.branches.size(); b-- > 1;) branches_[branches_[b].parent_branch].mass += branches_[b].mass;
+  for (size_t b = sk.branches.size(); b-- > 1;) branches[branches[b].parent_branch].mass += branches[b].mass;
+  return children;
+}
+
+// A child moves with its parent's attach point AND turns with the parent's slope there, so
+// its first moment S and rotary inertia J about the attach point enter the parent's mass
+// matrix: per branch c (0 for the trunk), S and J of its subtree about the point where it
+// leaves its parent, along the parent's axis.
+struct ChildInertia {
+  std::vector<double> S, J;  ///< kg m, kg m^2
+};
+
+ChildInertia child_inertia(const Skeleton& sk, double rho, const std::vector<double>& leaf_mass) {
   // Mass moments of each branch's subtree (world rest frame, double): sum m, sum m x,
-  // sum m x x^T, with each segment's mass (wood + leaves) at its midpoint. A child moves
-  // with its parent's attach point AND turns with the parent's slope there, so its first
-  // moment S and rotary inertia J about the attach point enter the parent's mass matrix.
+  // sum m x x^T, with each segment's mass (wood + leaves) at its midpoint.
   struct Moments {
     double m = 0.0;
     glm::dvec3 mx{0.0};
@@ -203,7 +240,7 @@ BeamModel::BeamModel(const Tree& tree, const WoodParams& wood, const SimParams& 
     p.mxx += sub[b].mxx;
   }
   // S and J of child c about its attach point p along the parent's axis a.
-  std::vector<double> child_S(sk.branches.size(), 0.0), child_J(sk.branches.size(), 0.0);
+  ChildInertia out{std::vector<double>(sk.branches.size(), 0.0), std::vector<double>(sk.branches.size(), 0.0)};
   for (size_t c = 1; c < sk.branches.size(); ++c) {
     const Branch& cb = sk.branches[c];
     const glm::dvec3 a = glm::dvec3(sk.axis(size_t(cb.parent_segment)));
@@ -212,163 +249,264 @@ BeamModel::BeamModel(const Tree& tree, const WoodParams& wood, const SimParams& 
     const glm::dmat3 rr = M.mxx - glm::outerProduct(M.mx, p) - glm::outerProduct(p, M.mx) + M.m * glm::outerProduct(p, p);
     const double ra = glm::dot(a, M.mx - M.m * p);
     const double raa = glm::dot(a, rr * a), r2 = rr[0][0] + rr[1][1] + rr[2][2];
-    child_S[c] = ra;
+    out.S[c] = ra;
     // Rotation about an axis k perpendicular to a: J_k = sum m (r.a)^2 + sum m (r.e)^2, with
     // e the other perpendicular direction; averaged over the two bending directions.
-    child_J[c] = raa + 0.5 * std::max(0.0, r2 - raa);
+    out.J[c] = raa + 0.5 * std::max(0.0, r2 - raa);
   }
+  return out;
+}
 
-  const float height = std::max(1.0f, hi.z - lo.z);
-  const Vec3 pad(0.15f * height + 0.5f);
-  box_lo_ = lo - pad;
-  box_hi_ = hi + pad;
+// One branch's integration grid (kSub nodes per segment, arc length s from the branch base)
+// and what its Ritz integrals need on it: E I and the mass per length (wood + leaves spread
+// over the segment), and the children lumped at grid nodes. Kept across branches so that the
+// buffers are reused.
+struct BranchGrid {
+  std::vector<double> s, ei, mu;  ///< m; N m^2; kg/m
+  std::vector<double> seg_start;  ///< arc length where each segment starts (count + 1)
+  std::vector<double> pm_mass, pmom_mass, pj;  ///< children at nodes: mass, first moment S, rotary inertia J
+};
+
+// Arc length along the parent branch where child `cb` leaves it.
+double attach_s(const Skeleton& sk, const BeamBranch& mb, const BranchGrid& g, const Branch& cb) {
+  const int32_t k = cb.parent_segment - mb.first;
+  return g.seg_start[k] + std::clamp(double(cb.attach), 0.0, 1.0) * sk.length[cb.parent_segment];
+}
+
+void fill_grid(const Skeleton& sk, const BeamBranch& mb, double E, double rho, const std::vector<double>& leaf_mass,
+               BranchGrid& g) {
+  const size_t ng = size_t(mb.count) * kSub + 1;
+  g.s.assign(ng, 0.0);
+  g.ei.assign(ng, 0.0);
+  g.mu.assign(ng, 0.0);
+  g.seg_start.assign(size_t(mb.count) + 1, 0.0);
+  for (int32_t k = 0; k < mb.count; ++k) {
+    const size_t i = size_t(mb.first + k);
+    const double L = sk.length[i], rb = sk.radius_base[i], rt = sk.radius_tip[i];
+    g.seg_start[k + 1] = g.seg_start[k] + L;
+    for (int j = (k == 0 ? 0 : 1); j <= kSub; ++j) {
+      const double u = double(j) / kSub, r = rb + (rt - rb) * u;
+      const size_t q = size_t(k) * kSub + j;
+      g.s[q] = g.seg_start[k] + L * u;
+      g.ei[q] = E * kPi * r * r * r * r / 4.0;
+      g.mu[q] = rho * kPi * r * r + leaf_mass[i] / L;
+    }
+  }
+}
+
+// Each child's whole mass (with its S and J), lumped at the grid node nearest to its attach
+// point: a unit lateral acceleration of the child is a force m and a moment S on the parent.
+void lump_children(const Skeleton& sk, const BeamBranch& mb, const std::vector<int32_t>& children,
+                   const std::vector<BeamBranch>& branches, const ChildInertia& inertia, BranchGrid& g) {
+  const size_t ng = g.s.size();
+  g.pm_mass.assign(ng, 0.0);
+  g.pmom_mass.assign(ng, 0.0);
+  g.pj.assign(ng, 0.0);
+  for (int32_t c : children) {
+    const Branch& cb = sk.branches[c];
+    const int32_t k = cb.parent_segment - mb.first;
+    TREESWAY_CHECK(k >= 0 && k < mb.count, "child attached outside its parent branch");
+    const double sc = attach_s(sk, mb, g, cb);
+    size_t best = 0;
+    double bd = 1e300;
+    for (size_t q = size_t(k) * kSub; q <= size_t(k + 1) * kSub; ++q)
+      if (std::abs(g.s[q] - sc) < bd) bd = std::abs(g.s[q] - sc), best = q;
+    g.pm_mass[best] += branches[c].mass;
+    g.pmom_mass[best] += inertia.S[c];
+    g.pj[best] += inertia.J[c];
+  }
+}
+
+// The two admissible functions: bending moment m, slope sl and deflection w of the static
+// deflection under a unit tip load (1) and under the lateral load of everything the branch
+// carries (2), each scaled to a unit tip deflection (conditioning only).
+struct RitzShapes {
+  std::vector<double> m1, m2, sl1, sl2, w1, w2;
+};
+
+// Root-plate anchorage (trunk only, `c_root` = 1 / k, else 0): a rotational spring k at the
+// base turns it by M(0) / k, in series with the stem's bending. The Ritz shapes stay the
+// exact static deflections, now of the sprung beam.
+void static_shapes(const BranchGrid& g, double c_root, RitzShapes& r) {
+  const size_t ng = g.s.size();
+  std::vector<double> pm_tip(ng, 0.0), zero(ng, 0.0);
+  pm_tip[ng - 1] = 1.0;
+  moments(g.s, zero, pm_tip, zero, r.m1);
+  moments(g.s, g.mu, g.pm_mass, g.pmom_mass, r.m2);
+  deflection(g.s, r.m1, g.ei, r.sl1, r.w1, r.m1[0] * c_root);
+  deflection(g.s, r.m2, g.ei, r.sl2, r.w2, r.m2[0] * c_root);
+  const double n1 = r.w1.back() != 0.0 ? 1.0 / r.w1.back() : 1.0, n2 = r.w2.back() != 0.0 ? 1.0 / r.w2.back() : 1.0;
+  for (size_t q = 0; q < ng; ++q) {
+    r.w1[q] *= n1, r.sl1[q] *= n1, r.m1[q] *= n1;
+    r.w2[q] *= n2, r.sl2[q] *= n2, r.m2[q] *= n2;
+  }
+}
+
+// The branch's two modes: eigenvalues lam = omega^2 and each mode's coefficients c[j] on the
+// two shapes, with unit modal mass and a positive tip deflection.
+struct RitzModes {
+  double lam[2];
+  double c[2][2];
+};
+
+// The 2x2 Ritz eigenproblem K c = lambda M c. K_ab = int M_a M_b / EI ds (+ the root spring's
+// M_a(0) M_b(0) / k); M_ab = int mu psi_a psi_b ds + the children's lumped m, S and J.
+RitzModes ritz_modes(const BranchGrid& g, const RitzShapes& r, double c_root) {
+  const size_t ng = g.s.size();
+  const std::vector<double>&s = g.s, &ei = g.ei, &mu = g.mu, &pm_mass = g.pm_mass, &pmom_mass = g.pmom_mass,
+  &pj = g.pj;
+  const std::vector<double>&m1 = r.m1, &m2 = r.m2, &sl1 = r.sl1, &sl2 = r.sl2, &w1 = r.w1, &w2 = r.w2;
+  std::vector<double> f;
+  auto stiffness = [&](const std::vector<double>& a, const std::vector<double>& c) {
+    f.resize(ng);
+    for (size_t q = 0; q < ng; ++q) f[q] = a[q] * c[q] / ei[q];
+    return trapezoid(s, f);
+  };
+  // Children: m psi_a psi_b + S (psi_a psi_b' + psi_a' psi_b) + J psi_a' psi_b'.
+  auto mass = [&](const std::vector<double>& a, const std::vector<double>& sa, const std::vector<double>& c,
+                  const std::vector<double>& sc) {
+    f.resize(ng);
+    for (size_t q = 0; q < ng; ++q) f[q] = mu[q] * a[q] * c[q];
+    double v = trapezoid(s, f);
+    for (size_t q = 0; q < ng; ++q)
+      v += pm_mass[q] * a[q] * c[q] + pmom_mass[q] * (a[q] * sc[q] + sa[q] * c[q]) + pj[q] * sa[q] * sc[q];
+    return v;
+  };
+  const double K11 = stiffness(m1, m1) + m1[0] * m1[0] * c_root, K12 = stiffness(m1, m2) + m1[0] * m2[0] * c_root,
+               K22 = stiffness(m2, m2) + m2[0] * m2[0] * c_root;
+  const double M11 = mass(w1, sl1, w1, sl1), M12 = mass(w1, sl1, w2, sl2), M22 = mass(w2, sl2, w2, sl2);
+  // Generalised eigenproblem K c = lambda M c via Cholesky M = L L^T, A = L^-1 K L^-T.
+  RitzModes out;
+  double(&c)[2][2] = out.c;
+  double(&lam)[2] = out.lam;
+  const double l11 = std::sqrt(M11), l21 = M12 / l11, l22sq = M22 - l21 * l21;
+  if (l22sq > 1e-9 * M22) {
+    const double l22 = std::sqrt(l22sq);
+    // A = L^-1 K L^-T for lower-triangular L = [[l11, 0], [l21, l22]].
+    const double a11 = K11 / (l11 * l11);
+    const double a12 = (K12 - l21 / l11 * K11) / (l11 * l22);
+    const double a22 = (K22 - 2.0 * l21 / l11 * K12 + (l21 / l11) * (l21 / l11) * K11) / (l22 * l22);
+    const double tr = 0.5 * (a11 + a22), det = std::sqrt(std::max(0.0, 0.25 * (a11 - a22) * (a11 - a22) + a12 * a12));
+    lam[0] = tr - det;
+    lam[1] = tr + det;
+    for (int j = 0; j < 2; ++j) {
+      // Eigenvector y of A, then c = L^-T y (unit modal mass since y is unit).
+      double y0 = a12, y1 = lam[j] - a11;
+      if (std::abs(y0) + std::abs(y1) < 1e-14 * (std::abs(a11) + std::abs(a22))) {
+        y0 = (j == 0) == (a11 <= a22) ? 1.0 : 0.0;
+        y1 = 1.0 - y0;
+      }
+      const double yn = dm::hypot(y0, y1);
+      y0 /= yn, y1 /= yn;
+      const double c1 = y1 / l22, c0 = (y0 - l21 * c1) / l11;
+      // Sign: positive tip deflection.
+      const double sign = (c0 * w1.back() + c1 * w2.back()) < 0.0 ? -1.0 : 1.0;
+      c[j][0] = sign * c0;
+      c[j][1] = sign * c1;
+    }
+  } else {
+    // The two shapes coincide (all mass at the tip): one mode; the second is a copy with
+    // zero shape so that it neither moves nor receives load.
+    lam[0] = lam[1] = K11 / M11;
+    c[0][0] = 1.0 / std::sqrt(M11);
+    c[0][1] = 0.0;
+    c[1][0] = c[1][1] = 0.0;
+  }
+  return out;
+}
+
+double mode_shape(const RitzModes& md, const RitzShapes& r, int j, size_t q) {
+  return md.c[j][0] * r.w1[q] + md.c[j][1] * r.w2[q];
+}
+double mode_slope(const RitzModes& md, const RitzShapes& r, int j, size_t q) {
+  return md.c[j][0] * r.sl1[q] + md.c[j][1] * r.sl2[q];
+}
+
+// What the kernels read per segment of the branch: the modes' shape at its middle (and tip,
+// for the pose), the slope step from the segment before, its rest frame relative to its
+// predecessor, and its drag factors (bark: 0.5 rho C_D 2 R L; leaves: from leaf_loads).
+void write_segments(const Skeleton& sk, const SimParams& sim, const BeamBranch& mb, const RitzModes& md,
+                    const RitzShapes& r, const std::vector<double>& leaf_drag, std::vector<BeamSegment>& segs,
+                    std::vector<BeamSegmentShape>& shapes) {
+  double prev_slope[2] = {0.0, 0.0};
+  for (int32_t k = 0; k < mb.count; ++k) {
+    const size_t i = size_t(mb.first + k);
+    BeamSegment& bs = segs[i];
+    const size_t gm = size_t(k) * kSub + kSub / 2, gt = size_t(k + 1) * kSub;
+    for (int j = 0; j < 2; ++j) {
+      const double sm = mode_slope(md, r, j, gm);
+      bs.dslope[j] = static_cast<float>(sm - prev_slope[j]);
+      prev_slope[j] = sm;
+      bs.phi[j] = static_cast<float>(mode_shape(md, r, j, gm));
+      shapes[i].phi_mid[j] = bs.phi[j];
+      shapes[i].phi_tip[j] = static_cast<float>(mode_shape(md, r, j, gt));
+    }
+    const int32_t pred = k == 0 ? mb.parent_segment : int32_t(i) - 1;
+    const Quat rp = pred >= 0 ? sk.rotation[pred] : Quat(1.0f, 0.0f, 0.0f, 0.0f);
+    const Vec3 bp = pred >= 0 ? sk.base[pred] : Vec3(0.0f);
+    bs.rel = glm::normalize(glm::conjugate(rp) * sk.rotation[i]);
+    bs.off = glm::conjugate(rp) * (sk.base[i] - bp);
+    bs.half_len = shapes[i].half_len = 0.5f * sk.length[i];
+    const double rmean = 0.5 * (sk.radius_base[i] + sk.radius_tip[i]);
+    bs.drag_k = static_cast<float>(0.5 * sim.air_density * sim.bark_drag_coefficient * 2.0 * rmean * sk.length[i]);
+    bs.leaf_k = static_cast<float>(leaf_drag[i]);
+  }
+}
+
+// Each child is moved and turned by its parent's modes at its attach point: their shape and
+// slope there (interpolated on the parent's grid).
+void write_child_attachments(const Skeleton& sk, const BeamBranch& mb, const std::vector<int32_t>& children,
+                             const BranchGrid& g, const RitzModes& md, const RitzShapes& r,
+                             std::vector<BeamBranch>& branches) {
+  const size_t ng = g.s.size();
+  for (int32_t ch : children) {
+    const double sc = attach_s(sk, mb, g, sk.branches[ch]);
+    std::vector<double> sh(ng), sd(ng);
+    for (int j = 0; j < 2; ++j) {
+      for (size_t q = 0; q < ng; ++q) sh[q] = mode_shape(md, r, j, q), sd[q] = mode_slope(md, r, j, q);
+      branches[ch].phi_att[j] = static_cast<float>(interp(g.s, sh, sc));
+      branches[ch].slope_att[j] = static_cast<float>(interp(g.s, sd, sc));
+    }
+  }
+}
+
+}  // namespace
+
+BeamModel::BeamModel(const Tree& tree, const WoodParams& wood, const SimParams& sim) {
+  const Skeleton& sk = tree.skeleton;
+  const size_t n = sk.size();
+  TREESWAY_CHECK(n > 0 && !sk.branches.empty(), "a tree needs at least one segment and one branch");
+  validate(wood);  // the ranges a tree file allows
+  zeta_ = wood.damping_ratio;
+  max_bend_ = static_cast<float>(radians(sim.max_bend_deg));
+  lattice_n_ = sim.wind_lattice;
+  validate_sim_params(sim);
+  inv_ur_ = sim.leaf_reconfiguration_speed > 0.0 ? static_cast<float>(1.0 / sim.leaf_reconfiguration_speed) : 0.0f;
+  const double E = wood.youngs_modulus, rho = wood.density;
+
+  const LeafLoads leaves = leaf_loads(tree, sim);
+  check_segments(sk);
+  std::tie(box_lo_, box_hi_) = padded_box(sk);
+  const std::vector<std::vector<int32_t>> children = link_branches(sk, rho, leaves.mass, branches_);
+  const ChildInertia inertia = child_inertia(sk, rho, leaves.mass);
 
   // Per branch: the grid, the two static shapes, the Ritz eigenproblem, the modes.
-  std::vector<double> s, ei, mu, pm_tip, pm_mass, m1, m2, sl1, sl2, w1, w2, f;
+  std::vector<BeamSegment> segs(n);
+  shapes_.assign(n, BeamSegmentShape{});
+  BranchGrid grid;
+  RitzShapes ritz;
   for (size_t b = 0; b < sk.branches.size(); ++b) {
     const BeamBranch& mb = branches_[b];
-    const size_t ng = size_t(mb.count) * kSub + 1;
-    s.assign(ng, 0.0);
-    ei.assign(ng, 0.0);
-    mu.assign(ng, 0.0);
-    std::vector<double> seg_start(size_t(mb.count) + 1, 0.0);
-    for (int32_t k = 0; k < mb.count; ++k) {
-      const size_t i = size_t(mb.first + k);
-      const double L = sk.length[i], rb = sk.radius_base[i], rt = sk.radius_tip[i];
-      seg_start[k + 1] = seg_start[k] + L;
-      for (int j = (k == 0 ? 0 : 1); j <= kSub; ++j) {
-        const double u = double(j) / kSub, r = rb + (rt - rb) * u;
-        const size_t g = size_t(k) * kSub + j;
-        s[g] = seg_start[k] + L * u;
-        ei[g] = E * kPi * r * r * r * r / 4.0;
-        mu[g] = rho * kPi * r * r + leaf_mass[i] / L;
-      }
-    }
-    pm_tip.assign(ng, 0.0);
-    pm_tip[ng - 1] = 1.0;
-    pm_mass.assign(ng, 0.0);
-    std::vector<double> pmom_mass(ng, 0.0), pj(ng, 0.0), zero(ng, 0.0);
-    for (int32_t c : children[b]) {
-      const Branch& cb = sk.branches[c];
-      const int32_t k = cb.parent_segment - mb.first;
-      TREESWAY_CHECK(k >= 0 && k < mb.count, "child attached outside its parent branch");
-      const double sc = seg_start[k] + std::clamp(double(cb.attach), 0.0, 1.0) * sk.length[cb.parent_segment];
-      // The child's whole mass, lumped at the grid node nearest to its attach point.
-      size_t best = 0;
-      double bd = 1e300;
-      for (size_t q = size_t(k) * kSub; q <= size_t(k + 1) * kSub; ++q)
-        if (std::abs(s[q] - sc) < bd) bd = std::abs(s[q] - sc), best = q;
-      pm_mass[best] += branches_[c].mass;
-      pmom_mass[best] += child_S[c];  // a unit lateral acceleration of the child: force m, moment S
-      pj[best] += child_J[c];
-    }
-    moments(s, zero, pm_tip, zero, m1);
-    moments(s, mu, pm_mass, pmom_mass, m2);
-    // Root-plate anchorage (trunk only): a rotational spring k at the base turns it by
-    // M(0) / k, and stores M_a(0) M_b(0) / k of strain energy, in series with the stem's
-    // bending. The Ritz shapes stay the exact static deflections, now of the sprung beam.
+    fill_grid(sk, mb, E, rho, leaves.mass, grid);
+    lump_children(sk, mb, children[b], branches_, inertia, grid);
     const double c_root = (b == 0 && wood.root_stiffness > 0.0) ? 1.0 / wood.root_stiffness : 0.0;
-    deflection(s, m1, ei, sl1, w1, m1[0] * c_root);
-    deflection(s, m2, ei, sl2, w2, m2[0] * c_root);
-    // Scale both shapes to a unit tip deflection (conditioning only).
-    const double n1 = w1.back() != 0.0 ? 1.0 / w1.back() : 1.0, n2 = w2.back() != 0.0 ? 1.0 / w2.back() : 1.0;
-    for (size_t g = 0; g < ng; ++g) {
-      w1[g] *= n1, sl1[g] *= n1, m1[g] *= n1;
-      w2[g] *= n2, sl2[g] *= n2, m2[g] *= n2;
-    }
-    auto stiffness = [&](const std::vector<double>& a, const std::vector<double>& c) {
-      f.resize(ng);
-      for (size_t g = 0; g < ng; ++g) f[g] = a[g] * c[g] / ei[g];
-      return trapezoid(s, f);
-    };
-    // Children: m psi_a psi_b + S (psi_a psi_b' + psi_a' psi_b) + J psi_a' psi_b'.
-    auto mass = [&](const std::vector<double>& a, const std::vector<double>& sa, const std::vector<double>& c,
-                    const std::vector<double>& sc) {
-      f.resize(ng);
-      for (size_t g = 0; g < ng; ++g) f[g] = mu[g] * a[g] * c[g];
-      double v = trapezoid(s, f);
-      for (size_t g = 0; g < ng; ++g)
-        v += pm_mass[g] * a[g] * c[g] + pmom_mass[g] * (a[g] * sc[g] + sa[g] * c[g]) + pj[g] * sa[g] * sc[g];
-      return v;
-    };
-    const double K11 = stiffness(m1, m1) + m1[0] * m1[0] * c_root, K12 = stiffness(m1, m2) + m1[0] * m2[0] * c_root,
-                 K22 = stiffness(m2, m2) + m2[0] * m2[0] * c_root;
-    const double M11 = mass(w1, sl1, w1, sl1), M12 = mass(w1, sl1, w2, sl2), M22 = mass(w2, sl2, w2, sl2);
-    // Generalised eigenproblem K c = lambda M c via Cholesky M = L L^T, A = L^-1 K L^-T.
-    double c[2][2];
-    double lam[2];
-    const double l11 = std::sqrt(M11), l21 = M12 / l11, l22sq = M22 - l21 * l21;
-    if (l22sq > 1e-9 * M22) {
-      const double l22 = std::sqrt(l22sq);
-      // A = L^-1 K L^-T for lower-triangular L = [[l11, 0], [l21, l22]].
-      const double a11 = K11 / (l11 * l11);
-      const double a12 = (K12 - l21 / l11 * K11) / (l11 * l22);
-      const double a22 = (K22 - 2.0 * l21 / l11 * K12 + (l21 / l11) * (l21 / l11) * K11) / (l22 * l22);
-      const double tr = 0.5 * (a11 + a22), det = std::sqrt(std::max(0.0, 0.25 * (a11 - a22) * (a11 - a22) + a12 * a12));
-      lam[0] = tr - det;
-      lam[1] = tr + det;
-      for (int j = 0; j < 2; ++j) {
-        // Eigenvector y of A, then c = L^-T y (unit modal mass since y is unit).
-        double y0 = a12, y1 = lam[j] - a11;
-        if (std::abs(y0) + std::abs(y1) < 1e-14 * (std::abs(a11) + std::abs(a22))) {
-          y0 = (j == 0) == (a11 <= a22) ? 1.0 : 0.0;
-          y1 = 1.0 - y0;
-        }
-        const double yn = dm::hypot(y0, y1);
-        y0 /= yn, y1 /= yn;
-        const double c1 = y1 / l22, c0 = (y0 - l21 * c1) / l11;
-        // Sign: positive tip deflection.
-        const double sign = (c0 * w1.back() + c1 * w2.back()) < 0.0 ? -1.0 : 1.0;
-        c[j][0] = sign * c0;
-        c[j][1] = sign * c1;
-      }
-    } else {
-      // The two shapes coincide (all mass at the tip): one mode; the second is a copy with
-      // zero shape so that it neither moves nor receives load.
-      lam[0] = lam[1] = K11 / M11;
-      c[0][0] = 1.0 / std::sqrt(M11);
-      c[0][1] = 0.0;
-      c[1][0] = c[1][1] = 0.0;
-    }
+    static_shapes(grid, c_root, ritz);
+    const RitzModes modes = ritz_modes(grid, ritz, c_root);
     BeamBranch& out = branches_[b];
-    out.omega[0] = std::sqrt(std::max(lam[0], 1e-12));
-    out.omega[1] = std::sqrt(std::max(lam[1], 1e-12));
-    auto shape = [&](int j, size_t g) { return c[j][0] * w1[g] + c[j][1] * w2[g]; };
-    auto slope = [&](int j, size_t g) { return c[j][0] * sl1[g] + c[j][1] * sl2[g]; };
-    double prev_slope[2] = {0.0, 0.0};
-    for (int32_t k = 0; k < mb.count; ++k) {
-      const size_t i = size_t(mb.first + k);
-      BeamSegment& bs = segs[i];
-      const size_t gm = size_t(k) * kSub + kSub / 2, gt = size_t(k + 1) * kSub;
-      for (int j = 0; j < 2; ++j) {
-        const double sm = slope(j, gm);
-        bs.dslope[j] = static_cast<float>(sm - prev_slope[j]);
-        prev_slope[j] = sm;
-        bs.phi[j] = static_cast<float>(shape(j, gm));
-        shapes_[i].phi_mid[j] = bs.phi[j];
-        shapes_[i].phi_tip[j] = static_cast<float>(shape(j, gt));
-      }
-      const int32_t pred = k == 0 ? mb.parent_segment : int32_t(i) - 1;
-      const Quat rp = pred >= 0 ? sk.rotation[pred] : Quat(1.0f, 0.0f, 0.0f, 0.0f);
-      const Vec3 bp = pred >= 0 ? sk.base[pred] : Vec3(0.0f);
-      bs.rel = glm::normalize(glm::conjugate(rp) * sk.rotation[i]);
-      bs.off = glm::conjugate(rp) * (sk.base[i] - bp);
-      bs.half_len = shapes_[i].half_len = 0.5f * sk.length[i];
-      const double rmean = 0.5 * (sk.radius_base[i] + sk.radius_tip[i]);
-      bs.drag_k = static_cast<float>(0.5 * sim.air_density * sim.bark_drag_coefficient * 2.0 * rmean * sk.length[i]);
-      bs.leaf_k = static_cast<float>(leaf_drag[i]);
-    }
-    for (int32_t ch : children[b]) {
-      const Branch& cb = sk.branches[ch];
-      const int32_t k = cb.parent_segment - mb.first;
-      const double sc = seg_start[k] + std::clamp(double(cb.attach), 0.0, 1.0) * sk.length[cb.parent_segment];
-      std::vector<double> sh(ng), sd(ng);
-      for (int j = 0; j < 2; ++j) {
-        for (size_t g = 0; g < ng; ++g) sh[g] = shape(j, g), sd[g] = slope(j, g);
-        branches_[ch].phi_att[j] = static_cast<float>(interp(s, sh, sc));
-        branches_[ch].slope_att[j] = static_cast<float>(interp(s, sd, sc));
-      }
-    }
+    out.omega[0] = std::sqrt(std::max(modes.lam[0], 1e-12));
+    out.omega[1] = std::sqrt(std::max(modes.lam[1], 1e-12));
+    write_segments(sk, sim, mb, modes, ritz, leaves.drag, segs, shapes_);
+    write_child_attachments(sk, mb, children[b], grid, modes, ritz, branches_);
   }
   build_lane_groups(sk, segs);
   build_lod(sk, segs);

@@ -13,6 +13,7 @@
 #include <string>
 
 #include "ifs/ifs_param_table.h"
+#include "sim/lod_param_table.h"
 #include "sim/sim_param_table.h"
 #include "tree/tree_param_table.h"
 #include "wind/wind_param_table.h"
@@ -59,6 +60,10 @@ void expect_generated(const std::string& doc, const std::string& table,
 }
 
 TEST(ParamsDocs, SimTableInSceneFormatIsGenerated) { expect_generated("docs/scene-format.md", sim::sim_params_markdown()); }
+
+TEST(ParamsDocs, LodTableInSceneFormatIsGenerated) {
+  expect_generated("docs/scene-format.md", sim::lod_params_markdown(), "src/sim/lod_param_table.cpp");
+}
 
 TEST(ParamsDocs, TreeTablesInTreeFormatAreGenerated) {
   const std::pair<const char*, const char*> sections[] = {
@@ -293,4 +298,53 @@ TEST(ParamsTable, TreeTablesListEveryKeyTheReaderAccepts) {
   const int choices = check_choices(ifs::ifs_top_rows(), "") + check_choices(tree_trunk_rows(), "[trunk]\n") +
                       check_choices(leaf_rows(), "[leaves]\n");
   EXPECT_EQ(choices, 4);  // pattern, bark, shape, season
+}
+
+// Every [lod] row: above its range and below it, rejected from a scene file (naming
+// file:line: lod.key and what is allowed) and from code (validate_lod, naming lod.key) alike; and the one check
+// across keys holds both ways too.
+TEST(ParamsTable, LodValuesOutOfRangeFailFromFilesAndFromCodeAlike) {
+  const std::string dir = ::testing::TempDir();
+  int checked = 0;
+  for (const config::ParamRow<SceneLodDesc>& r : sim::lod_rows()) {
+    const bool is_int = std::holds_alternative<int SceneLodDesc::*>(r.member);
+    ASSERT_TRUE(is_int || std::holds_alternative<double SceneLodDesc::*>(r.member)) << r.key;
+    for (const double bad : {r.hi + 1.0, r.lo - 1.0}) {
+      SceneLodDesc l;
+      if (auto m = std::get_if<double SceneLodDesc::*>(&r.member)) l.**m = bad;
+      if (auto i = std::get_if<int SceneLodDesc::*>(&r.member)) l.**i = int(bad);
+      if (std::string(r.key) == "branches_beyond" && bad > r.hi) l.trunk_beyond_m = bad;  // keep the order
+      try {
+        validate_lod(l);
+        ADD_FAILURE() << "lod." << r.key << " = " << bad << " accepted from code";
+      } catch (const InputError& e) {
+        EXPECT_NE(std::string(e.what()).find(std::string("lod.") + r.key), std::string::npos) << e.what();
+      }
+      const std::string file = dir + "/lod_table_" + r.key + ".toml";
+      std::ofstream(file) << "[lod]\n"
+                          << r.key << " = " << (is_int ? std::to_string(int(bad)) : std::to_string(bad))
+                          << "\n[[tree]]\npreset = \"birch\"\n";
+      try {
+        (void)load_scene_file(file);
+        ADD_FAILURE() << "lod." << r.key << " = " << bad << " accepted from a file";
+      } catch (const InputError& e) {
+        EXPECT_NE(std::string(e.what()).find(file + ":2: lod." + r.key), std::string::npos) << e.what();
+        EXPECT_NE(std::string(e.what()).find("allowed"), std::string::npos) << e.what();
+      }
+    }
+    ++checked;
+  }
+  EXPECT_EQ(checked, 6);
+  SceneLodDesc l;
+  l.trunk_beyond_m = 10.0;  // nearer than branches_beyond (60)
+  EXPECT_THROW(validate_lod(l), InputError);
+  const std::string file = dir + "/lod_order.toml";
+  std::ofstream(file) << "[lod]\ntrunk_beyond = 10.0\n[[tree]]\npreset = \"birch\"\n";
+  try {
+    (void)load_scene_file(file);
+    ADD_FAILURE() << "trunk_beyond < branches_beyond accepted from a file";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find(file + ":2: lod.trunk_beyond"), std::string::npos) << e.what();
+  }
+  EXPECT_NO_THROW(validate_lod(SceneLodDesc{}));
 }

@@ -19,6 +19,7 @@
 #include "sim/beam_solver.h"
 #include "sim/kernel_data.h"
 #include "sim/leaves.h"
+#include "sim/lod_param_table.h"
 #include "sim/paper_solver.h"
 #include "sim/sim_param_table.h"
 #include "treesway/core/error.h"
@@ -70,16 +71,8 @@ SwayLod read_sway_lod(config::Table& t) {
 
 SceneLodDesc parse_lod_table(config::Table& t) {
   SceneLodDesc l;
-  l.branches_beyond_m = t.number("branches_beyond", l.branches_beyond_m, 0.0, 1e7, "m");
-  l.trunk_beyond_m = t.number("trunk_beyond", l.trunk_beyond_m, 0.0, 1e7, "m");
-  if (l.trunk_beyond_m < l.branches_beyond_m)
-    throw InputError(t.where(t.has("trunk_beyond") ? "trunk_beyond" : "branches_beyond"),
-                     "trunk_beyond (" + std::to_string(l.trunk_beyond_m) + " m) is nearer than branches_beyond (" +
-                         std::to_string(l.branches_beyond_m) + " m); allowed: trunk_beyond >= branches_beyond");
-  l.hysteresis_m = t.number("hysteresis", l.hysteresis_m, 0.0, 1e6, "m");
-  l.blend_s = t.number("blend_time", l.blend_s, 0.0, 60.0, "s");
-  l.branches_wind_lattice = t.integer("branches_wind_lattice", l.branches_wind_lattice, 2, 16);
-  l.trunk_wind_lattice = t.integer("trunk_wind_lattice", l.trunk_wind_lattice, 2, 16);
+  config::read_rows(t, l, sim::lod_rows());  // the one table of [lod] (sim/lod_param_table.cpp)
+  sim::check_lod_order(l, t.where(t.has("trunk_beyond") ? "trunk_beyond" : "branches_beyond"));
   t.finish();
   return l;
 }
@@ -237,15 +230,8 @@ const char* sway_lod_name(SwayLod lod) {
 }
 
 void validate_lod(const SceneLodDesc& l) {
-  require_range(l.branches_beyond_m, 0.0, 1e7, "lod.branches_beyond", {}, "m");
-  require_range(l.trunk_beyond_m, 0.0, 1e7, "lod.trunk_beyond", {}, "m");
-  if (l.trunk_beyond_m < l.branches_beyond_m)
-    throw InputError("lod.trunk_beyond: " + std::to_string(l.trunk_beyond_m) + " m is nearer than lod.branches_beyond (" +
-                     std::to_string(l.branches_beyond_m) + " m); allowed: trunk_beyond >= branches_beyond");
-  require_range(l.hysteresis_m, 0.0, 1e6, "lod.hysteresis", {}, "m");
-  require_range(l.blend_s, 0.0, 60.0, "lod.blend_time", {}, "s");
-  require_range(double(l.branches_wind_lattice), 2.0, 16.0, "lod.branches_wind_lattice");
-  require_range(double(l.trunk_wind_lattice), 2.0, 16.0, "lod.trunk_wind_lattice");
+  config::check_rows(l, sim::lod_rows(), "lod.");
+  sim::check_lod_order(l, SourceLocation{"", 0, "lod.trunk_beyond"});
 }
 
 const char* sway_kernel_isa(SwayIsa requested) { return sim::simd_level_name(sim::sway_kernels(requested).level); }

@@ -6,7 +6,9 @@
 #include <cstdio>
 #include <cstdlib>
 
+#include "core/config.h"
 #include "treesway/core/error.h"
+#include "wind/wind_param_table.h"
 
 namespace treesway::app {
 
@@ -68,25 +70,42 @@ SwayIsa sway_kernels_from_environment() {
   return parse_sway_isa(env ? env : "", "TREESWAY_SIMD");
 }
 
+namespace {
+// The [wind] row of `key` (wind/wind_param_table.h): the flags every command shares take their
+// range and help from it, as `treesway wind`'s flags, the file reader and validate(WindParams) do.
+const WindParamInfo& wind_row(const std::string& key) {
+  for (const WindParamInfo& r : wind_param_table())
+    if (key == r.key) return r;
+  throw std::logic_error("no [wind] row '" + key + "'");
+}
+std::string flag_help(const WindParamInfo& r) {
+  return std::string(r.flag_help) + " (overrides the scene's), " + config::short_number(r.lo) + ".." +
+         config::short_number(r.hi);
+}
+}  // namespace
+
 void WindOverrides::add(CLI::App* cmd) {
-  auto* s = cmd->add_option("--wind-speed", speed, "Mean wind speed at 10 m, m/s (overrides the scene's), 0..100");
-  auto* b =
-      cmd->add_option("--beaufort", beaufort, "Wind of this Beaufort force, 0..12 (sets speed, turbulence and gusts)");
+  auto* s = cmd->add_option("--wind-speed", speed, flag_help(wind_row("mean_speed")));
+  const WindParamInfo& bf = wind_row("beaufort");
+  auto* b = cmd->add_option("--beaufort", beaufort,
+                            "Wind of this Beaufort force, " + config::short_number(bf.lo) + ".." +
+                                config::short_number(bf.hi) + " (sets speed, turbulence and gusts)");
   s->excludes(b);
-  cmd->add_option("--wind-direction", direction, "Direction the wind blows to, degrees counter-clockwise from +x");
+  cmd->add_option("--wind-direction", direction, flag_help(wind_row("direction_deg")));
 }
 
 void WindOverrides::apply(WindParams& wind) const {
   if (beaufort >= 0 || beaufort < -1) {
-    require_range(beaufort, 0, 12, "Beaufort force", {"", 0, "--beaufort"});
+    const WindParamInfo& bf = wind_row("beaufort");
+    require_range(beaufort, int(bf.lo), int(bf.hi), "Beaufort force", {"", 0, "--beaufort"});
     apply_beaufort(wind, beaufort);
   }
   if (!std::isnan(speed)) {
-    require_range(speed, 0.0, 100.0, "wind speed", {"", 0, "--wind-speed"}, "m/s");
+    check_wind_value(wind_row("mean_speed"), speed, {"", 0, "--wind-speed"});
     wind.mean_speed = speed;
   }
   if (!std::isnan(direction)) {
-    require_range(direction, -3600.0, 3600.0, "wind direction", {"", 0, "--wind-direction"}, "degrees");
+    check_wind_value(wind_row("direction_deg"), direction, {"", 0, "--wind-direction"});
     wind.direction_deg = direction;
   }
 }

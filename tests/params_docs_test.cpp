@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <cstdlib>
+#include <cmath>
 #include <cstring>
 #include <fstream>
 #include <set>
@@ -13,7 +14,7 @@
 #include <string>
 
 #include "ifs/ifs_param_table.h"
-#include "sim/lod_param_table.h"
+#include "sim/scene_param_table.h"
 #include "sim/sim_param_table.h"
 #include "tree/tree_param_table.h"
 #include "wind/wind_param_table.h"
@@ -62,7 +63,11 @@ void expect_generated(const std::string& doc, const std::string& table,
 TEST(ParamsDocs, SimTableInSceneFormatIsGenerated) { expect_generated("docs/scene-format.md", sim::sim_params_markdown()); }
 
 TEST(ParamsDocs, LodTableInSceneFormatIsGenerated) {
-  expect_generated("docs/scene-format.md", sim::lod_params_markdown(), "src/sim/lod_param_table.cpp");
+  expect_generated("docs/scene-format.md", sim::lod_params_markdown(), "src/sim/scene_param_table.cpp ([lod])");
+}
+
+TEST(ParamsDocs, TreeDescTableInSceneFormatIsGenerated) {
+  expect_generated("docs/scene-format.md", sim::tree_desc_markdown(), "src/sim/scene_param_table.cpp ([[tree]])");
 }
 
 TEST(ParamsDocs, TreeTablesInTreeFormatAreGenerated) {
@@ -347,4 +352,48 @@ TEST(ParamsTable, LodValuesOutOfRangeFailFromFilesAndFromCodeAlike) {
     EXPECT_NE(std::string(e.what()).find(file + ":2: lod.trunk_beyond"), std::string::npos) << e.what();
   }
   EXPECT_NO_THROW(validate_lod(SceneLodDesc{}));
+}
+
+// [[tree]]: the rows are exactly the keys the reader accepts, `sway_lod`'s names are the ones
+// it allows, and position / yaw out of range fail from a file and from code (Scene) alike.
+TEST(ParamsTable, TreeDescRowsAreTheReadersKeysAndRangesHoldFromCode) {
+  const std::string dir = ::testing::TempDir();
+  auto error_of = [&](const std::string& name, const std::string& body) -> std::string {
+    const std::string file = dir + "/" + name + ".toml";
+    std::ofstream(file) << "[[tree]]\npreset = \"birch\"\n" << body;
+    try {
+      (void)load_scene_file(file);
+    } catch (const InputError& e) {
+      return e.what();
+    }
+    return "(accepted)";
+  };
+  std::set<std::string> rows, read;
+  for (const auto& r : sim::tree_desc_rows()) rows.insert(r.key);
+  const std::string unknown = error_of("tree_keys", "no_such_key = 1\n");
+  const size_t b = unknown.find("allowed here: ");
+  ASSERT_NE(b, std::string::npos) << unknown;
+  std::stringstream list(unknown.substr(b + 14, unknown.find(')', b) - b - 14));
+  for (std::string k; std::getline(list, k, ',');) read.insert(k.substr(k.find_first_not_of(' ')));
+  read.insert("file");  // asked for (has) only when no preset is given
+  EXPECT_EQ(read, rows);
+  const std::string lod = error_of("tree_lod", "sway_lod = \"no_such_name\"\n");
+  EXPECT_NE(lod.find("(allowed: auto, full, branches, trunk)"), std::string::npos) << lod;
+  for (const auto& r : sim::tree_desc_rows()) {
+    if (std::string(r.key) == "sway_lod")
+      EXPECT_STREQ(r.allowed_note, "`auto`, `full`, `branches`, `trunk`");
+  }
+  EXPECT_NE(error_of("tree_yaw", "yaw = 400.0\n").find(":3: tree[0].yaw"), std::string::npos);
+  EXPECT_NE(error_of("tree_pos", "position = [0.0, 2e6, 0.0]\n").find(":3: tree[0].position"), std::string::npos);
+  SceneDesc d = scene_from_preset("birch");
+  d.trees[0].yaw_deg = 400.0f;
+  try {
+    Scene s(d);
+    ADD_FAILURE() << "yaw 400 accepted from code";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("tree[0].yaw"), std::string::npos) << e.what();
+  }
+  d.trees[0].yaw_deg = 0.0f;
+  d.trees[0].position.y = std::nanf("");
+  EXPECT_THROW(Scene s(d), InputError);
 }

@@ -91,9 +91,10 @@ std::string rows_markdown(const std::vector<ParamRow<S>>& rows, const S& default
   for (const ParamRow<S>& r : rows) {
     std::string def, allowed;
     const std::string range = num(r.lo) + " .. " + num(r.hi);
+    const std::string whole_range = std::to_string((long long)r.lo) + " .. " + std::to_string((long long)r.hi);
     if (auto m = std::get_if<float S::*>(&r.member)) def = num(defaults.**m), allowed = range;
     else if (auto d = std::get_if<double S::*>(&r.member)) def = num(defaults.**d), allowed = range;
-    else if (auto i = std::get_if<int S::*>(&r.member)) def = std::to_string(defaults.**i), allowed = range;
+    else if (auto i = std::get_if<int S::*>(&r.member)) def = std::to_string(defaults.**i), allowed = whole_range;
     else if (auto b = std::get_if<bool S::*>(&r.member)) def = defaults.**b ? "true" : "false", allowed = "true / false";
     else if (auto v2 = std::get_if<Vec2 S::*>(&r.member)) {
       const Vec2 v = defaults.**v2;

@@ -19,7 +19,7 @@
 #include "sim/beam_solver.h"
 #include "sim/kernel_data.h"
 #include "sim/leaves.h"
-#include "sim/lod_param_table.h"
+#include "sim/scene_param_table.h"
 #include "sim/paper_solver.h"
 #include "sim/sim_param_table.h"
 #include "treesway/core/error.h"
@@ -71,7 +71,7 @@ SwayLod read_sway_lod(config::Table& t) {
 
 SceneLodDesc parse_lod_table(config::Table& t) {
   SceneLodDesc l;
-  config::read_rows(t, l, sim::lod_rows());  // the one table of [lod] (sim/lod_param_table.cpp)
+  config::read_rows(t, l, sim::lod_rows());  // the one table of [lod] (sim/scene_param_table.cpp)
   sim::check_lod_order(l, t.where(t.has("trunk_beyond") ? "trunk_beyond" : "branches_beyond"));
   t.finish();
   return l;
@@ -115,8 +115,7 @@ SceneDesc load_scene_file(const std::string& path, const Limits& limits) {
     td.species = sp.label;
     td.params = params_of(sp, tt.where(sp.is_file ? "file" : "preset"));
     td.seed = read_seed(tt, "seed", 1);
-    td.position = tt.vec3("position", Vec3(0.0f), -1e6, 1e6, "m");
-    td.yaw_deg = static_cast<float>(tt.number("yaw", 0.0, -360.0, 360.0, "degrees"));
+    config::read_rows(tt, td, sim::tree_desc_rows());  // position, yaw (sim/scene_param_table.cpp)
     td.sway_lod = read_sway_lod(tt);
     tt.finish();
     d.trees.push_back(std::move(td));
@@ -319,9 +318,7 @@ struct Scene::Impl {
     std::map<std::pair<std::string, uint64_t>, size_t> by_key;
     std::map<const Tree*, size_t> by_tree;  // trees the caller grew
     for (const SceneTreeDesc& td : desc.trees) {
-      for (int k = 0; k < 3; ++k)
-        if (!std::isfinite(td.position[k])) throw InputError("tree position must be finite");
-      if (!std::isfinite(td.yaw_deg)) throw InputError("tree yaw must be finite");
+      sim::validate_tree_desc(td, size_t(&td - desc.trees.data()));  // a file's ranges (sim/scene_param_table.cpp)
       const auto key = std::make_pair(td.species, td.seed);
       auto it = by_key.find(key);
       bool known = it != by_key.end();

@@ -1,4 +1,4 @@
-#include "sim/lod_param_table.h"
+#include "sim/scene_param_table.h"
 
 namespace treesway::sim {
 
@@ -27,6 +27,34 @@ void check_lod_order(const SceneLodDesc& l, SourceLocation where) {
                                 " m) is nearer than branches_beyond (" + config::short_number(l.branches_beyond_m) +
                                 " m); allowed: trunk_beyond >= branches_beyond");
 }
+
+const std::vector<config::ParamRow<SceneTreeDesc>>& tree_desc_rows() {
+  using P = SceneTreeDesc;
+  static const std::vector<config::ParamRow<P>> rows = {
+      {.key = "preset", .member = {}, .help = "the species; exactly one of `preset` and `file`", .default_text = "-",
+       .allowed_note = "a name from `treesway presets`"},
+      {.key = "file", .member = {}, .help = "path relative to the scene file", .default_text = "-",
+       .allowed_note = "a tree file (docs/tree-format.md)"},
+      {"position", &P::position, -1e6, 1e6, "m", "", "world position of the trunk base (+z up)"},
+      {"yaw", &P::yaw_deg, -360.0, 360.0, "degrees", "", "rotation about +z"},
+      // Read beside (a 64-bit seed: a [forest] adds its variants to a file's seed, and code may
+      // use any), as an integer 0 .. INT_MAX from a file.
+      {.key = "seed", .member = {}, .help = "tree seed: the same species and seed give the same tree",
+       .default_text = "1", .allowed_note = "0 .. 2147483647"},
+      {.key = "sway_lod", .member = {},
+       .help = "sway level of detail: pinned, or chosen by the distance from the viewpoint (`[lod]`; docs/physics.md "
+               "\"Sway LOD\")",
+       .default_text = "`\"auto\"`",
+       .allowed_note = "`auto`, `full`, `branches`, `trunk`"},
+  };
+  return rows;
+}
+
+void validate_tree_desc(const SceneTreeDesc& t, size_t index) {
+  config::check_rows(t, tree_desc_rows(), "tree[" + std::to_string(index) + "].");
+}
+
+std::string tree_desc_markdown() { return config::rows_markdown_header() + config::rows_markdown(tree_desc_rows()); }
 
 std::string lod_params_markdown() { return config::rows_markdown_header() + config::rows_markdown(lod_rows()); }
 

@@ -6,12 +6,15 @@
 #include <gtest/gtest.h>
 
 #include <cstdlib>
+#include <cmath>
+#include <cstring>
 #include <fstream>
 #include <set>
 #include <sstream>
 #include <string>
 
 #include "ifs/ifs_param_table.h"
+#include "sim/scene_param_table.h"
 #include "sim/sim_param_table.h"
 #include "tree/tree_param_table.h"
 #include "wind/wind_param_table.h"
@@ -58,6 +61,28 @@ void expect_generated(const std::string& doc, const std::string& table,
 }
 
 TEST(ParamsDocs, SimTableInSceneFormatIsGenerated) { expect_generated("docs/scene-format.md", sim::sim_params_markdown()); }
+
+TEST(ParamsDocs, LodTableInSceneFormatIsGenerated) {
+  expect_generated("docs/scene-format.md", sim::lod_params_markdown(), "src/sim/scene_param_table.cpp ([lod])");
+}
+
+TEST(ParamsDocs, TreeDescTableInSceneFormatIsGenerated) {
+  expect_generated("docs/scene-format.md", sim::tree_desc_markdown(), "src/sim/scene_param_table.cpp ([[tree]])");
+}
+
+TEST(ParamsDocs, TreeTablesInTreeFormatAreGenerated) {
+  const std::pair<const char*, const char*> sections[] = {
+      {"top", "src/tree/tree_param_table.cpp and src/ifs/ifs_param_table.cpp (top level)"},
+      {"trunk", "src/ifs/ifs_param_table.cpp and src/tree/tree_param_table.cpp ([trunk])"},
+      {"maps", "src/ifs/ifs_param_table.cpp ([[maps]])"},
+      {"apex", "src/ifs/ifs_param_table.cpp ([apex])"},
+      {"leaves", "src/tree/tree_param_table.cpp ([leaves])"},
+      {"shoots", "src/tree/tree_param_table.cpp ([shoots])"},
+      {"wood", "src/tree/tree_param_table.cpp ([wood])"},
+  };
+  for (const auto& [section, source] : sections)
+    expect_generated("docs/tree-format.md", tree_section_markdown(section), source);
+}
 
 TEST(ParamsDocs, WindTablesInWindFormatAreGenerated) {
   expect_generated("docs/wind-format.md", wind_params_markdown(WindSection::both),
@@ -151,7 +176,7 @@ template <class S, class Set>
 int check_tree_rows(const std::vector<config::ParamRow<S>>& rows, const std::string& section, bool array, Set set) {
   int checked = 0;
   for (const config::ParamRow<S>& r : rows) {
-    if (std::holds_alternative<bool S::*>(r.member)) continue;
+    if (std::holds_alternative<bool S::*>(r.member) || std::holds_alternative<std::monostate>(r.member)) continue;
     const double bad = r.hi + 1.0;
     const bool is_vec3 = std::holds_alternative<Vec3 S::*>(r.member);
     const bool is_int = std::holds_alternative<int S::*>(r.member) || r.whole;
@@ -186,13 +211,14 @@ int check_tree_rows(const std::vector<config::ParamRow<S>>& rows, const std::str
 
 TEST(ParamsTable, TreeValuesOutOfRangeFailFromFilesAndFromCodeAlike) {
   int n = 0;
+  n += check_tree_rows(tree_trunk_rows(), "trunk", false, [](TreeParams& p) -> TreeParams& { return p; });
   n += check_tree_rows(ifs::trunk_rows(), "trunk", false, [](TreeParams& p) -> ifs::TrunkParams& { return p.ifs.trunk; });
   n += check_tree_rows(ifs::apex_rows(), "apex", false, [](TreeParams& p) -> ifs::ApexParams& { return p.ifs.apex; });
   n += check_tree_rows(ifs::map_rows(), "maps", true, [](TreeParams& p) -> ifs::MapGroup& { return p.ifs.maps.at(0); });
   n += check_tree_rows(leaf_rows(), "leaves", false, [](TreeParams& p) -> LeafParams& { return p.leaves; });
   n += check_tree_rows(shoot_rows(), "shoots", false, [](TreeParams& p) -> ShootParams& { return p.shoots; });
   n += check_tree_rows(wood_rows(), "wood", false, [](TreeParams& p) -> WoodParams& { return p.wood; });
-  EXPECT_GE(n, 55);
+  EXPECT_GE(n, 56);
   // The drift this table removed: wood.density was [1, 5000] from a file, anything above 0
   // from code; leaves.areal_density was never checked from code.
   TreeParams p = load_preset("oak");
@@ -202,4 +228,172 @@ TEST(ParamsTable, TreeValuesOutOfRangeFailFromFilesAndFromCodeAlike) {
   p.leaves.areal_density = 9.0f;
   EXPECT_THROW(generate_tree(p, 1), InputError);
   EXPECT_NO_THROW(validate(load_preset("oak")));
+}
+
+namespace {
+// The keys of a section as the tables list them (for the docs) and as the reader accepts them
+// (its "unknown key (allowed here: ...)" message) are the same; a choice key's backticked
+// names in the docs are the names the reader allows.
+std::set<std::string> allowed_by_reader(const std::string& text, const std::string& needle) {
+  try {
+    (void)parse_tree_params(text, "keys.toml");
+  } catch (const InputError& e) {
+    const std::string m = e.what();
+    const size_t b = m.find(needle);
+    if (b == std::string::npos) return {"(no '" + needle + "' in: " + m + ")"};
+    std::set<std::string> out;
+    std::stringstream list(m.substr(b + needle.size(), m.find(')', b) - b - needle.size()));
+    for (std::string k; std::getline(list, k, ',');) out.insert(k.substr(k.find_first_not_of(' ')));
+    return out;
+  }
+  return {"(accepted)"};
+}
+
+template <class S>
+void add_keys(std::set<std::string>& keys, const std::vector<config::ParamRow<S>>& rows) {
+  for (const config::ParamRow<S>& r : rows) keys.insert(r.key);
+}
+
+// Every monostate row whose allowed_note lists backticked names is a choice: a bad name is
+// rejected and the reader's allowed names are those. Returns how many were checked.
+template <class S>
+int check_choices(const std::vector<config::ParamRow<S>>& rows, const std::string& header) {
+  int n = 0;
+  for (const config::ParamRow<S>& r : rows) {
+    if (!std::holds_alternative<std::monostate>(r.member) || !r.allowed_note || !std::strchr(r.allowed_note, '`'))
+      continue;
+    std::set<std::string> names;
+    const std::string note = r.allowed_note;
+    for (size_t b = note.find('`'); b != std::string::npos; b = note.find('`', note.find('`', b + 1) + 1))
+      names.insert(note.substr(b + 1, note.find('`', b + 1) - b - 1));
+    EXPECT_EQ(allowed_by_reader(header + r.key + " = \"no_such_name\"\n", "(allowed: "), names) << r.key;
+    ++n;
+  }
+  return n;
+}
+}  // namespace
+
+TEST(ParamsTable, TreeTablesListEveryKeyTheReaderAccepts) {
+  const std::set<std::string> sections = {"trunk", "apex", "maps", "leaves", "shoots", "wood"};
+  std::set<std::string> top;
+  add_keys(top, tree_top_rows());
+  add_keys(top, ifs::ifs_top_rows());
+  std::set<std::string> read_top = allowed_by_reader("no_such_key = 1\n", "allowed here: ");
+  for (const std::string& s : sections) read_top.erase(s);
+  EXPECT_EQ(read_top, top);
+  std::set<std::string> trunk;
+  add_keys(trunk, ifs::trunk_rows());
+  add_keys(trunk, tree_trunk_rows());
+  EXPECT_EQ(allowed_by_reader("[trunk]\nno_such_key = 1\n", "allowed here: "), trunk);
+  std::set<std::string> keys;
+  add_keys(keys, ifs::apex_rows());
+  EXPECT_EQ(allowed_by_reader("[apex]\nno_such_key = 1\n", "allowed here: "), keys);
+  keys.clear();
+  add_keys(keys, ifs::map_rows());
+  EXPECT_EQ(allowed_by_reader("[[maps]]\nno_such_key = 1\n", "allowed here: "), keys);
+  keys.clear();
+  add_keys(keys, leaf_rows());
+  EXPECT_EQ(allowed_by_reader("[leaves]\nno_such_key = 1\n", "allowed here: "), keys);
+  keys.clear();
+  add_keys(keys, shoot_rows());
+  EXPECT_EQ(allowed_by_reader("[shoots]\nno_such_key = 1\n", "allowed here: "), keys);
+  keys.clear();
+  add_keys(keys, wood_rows());
+  EXPECT_EQ(allowed_by_reader("[wood]\nno_such_key = 1\n", "allowed here: "), keys);
+  const int choices = check_choices(ifs::ifs_top_rows(), "") + check_choices(tree_trunk_rows(), "[trunk]\n") +
+                      check_choices(leaf_rows(), "[leaves]\n");
+  EXPECT_EQ(choices, 4);  // pattern, bark, shape, season
+}
+
+// Every [lod] row: above its range and below it, rejected from a scene file (naming
+// file:line: lod.key and what is allowed) and from code (validate_lod, naming lod.key) alike; and the one check
+// across keys holds both ways too.
+TEST(ParamsTable, LodValuesOutOfRangeFailFromFilesAndFromCodeAlike) {
+  const std::string dir = ::testing::TempDir();
+  int checked = 0;
+  for (const config::ParamRow<SceneLodDesc>& r : sim::lod_rows()) {
+    const bool is_int = std::holds_alternative<int SceneLodDesc::*>(r.member);
+    ASSERT_TRUE(is_int || std::holds_alternative<double SceneLodDesc::*>(r.member)) << r.key;
+    for (const double bad : {r.hi + 1.0, r.lo - 1.0}) {
+      SceneLodDesc l;
+      if (auto m = std::get_if<double SceneLodDesc::*>(&r.member)) l.**m = bad;
+      if (auto i = std::get_if<int SceneLodDesc::*>(&r.member)) l.**i = int(bad);
+      if (std::string(r.key) == "branches_beyond" && bad > r.hi) l.trunk_beyond_m = bad;  // keep the order
+      try {
+        validate_lod(l);
+        ADD_FAILURE() << "lod." << r.key << " = " << bad << " accepted from code";
+      } catch (const InputError& e) {
+        EXPECT_NE(std::string(e.what()).find(std::string("lod.") + r.key), std::string::npos) << e.what();
+      }
+      const std::string file = dir + "/lod_table_" + r.key + ".toml";
+      std::ofstream(file) << "[lod]\n"
+                          << r.key << " = " << (is_int ? std::to_string(int(bad)) : std::to_string(bad))
+                          << "\n[[tree]]\npreset = \"birch\"\n";
+      try {
+        (void)load_scene_file(file);
+        ADD_FAILURE() << "lod." << r.key << " = " << bad << " accepted from a file";
+      } catch (const InputError& e) {
+        EXPECT_NE(std::string(e.what()).find(file + ":2: lod." + r.key), std::string::npos) << e.what();
+        EXPECT_NE(std::string(e.what()).find("allowed"), std::string::npos) << e.what();
+      }
+    }
+    ++checked;
+  }
+  EXPECT_EQ(checked, 6);
+  SceneLodDesc l;
+  l.trunk_beyond_m = 10.0;  // nearer than branches_beyond (60)
+  EXPECT_THROW(validate_lod(l), InputError);
+  const std::string file = dir + "/lod_order.toml";
+  std::ofstream(file) << "[lod]\ntrunk_beyond = 10.0\n[[tree]]\npreset = \"birch\"\n";
+  try {
+    (void)load_scene_file(file);
+    ADD_FAILURE() << "trunk_beyond < branches_beyond accepted from a file";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find(file + ":2: lod.trunk_beyond"), std::string::npos) << e.what();
+  }
+  EXPECT_NO_THROW(validate_lod(SceneLodDesc{}));
+}
+
+// [[tree]]: the rows are exactly the keys the reader accepts, `sway_lod`'s names are the ones
+// it allows, and position / yaw out of range fail from a file and from code (Scene) alike.
+TEST(ParamsTable, TreeDescRowsAreTheReadersKeysAndRangesHoldFromCode) {
+  const std::string dir = ::testing::TempDir();
+  auto error_of = [&](const std::string& name, const std::string& body) -> std::string {
+    const std::string file = dir + "/" + name + ".toml";
+    std::ofstream(file) << "[[tree]]\npreset = \"birch\"\n" << body;
+    try {
+      (void)load_scene_file(file);
+    } catch (const InputError& e) {
+      return e.what();
+    }
+    return "(accepted)";
+  };
+  std::set<std::string> rows, read;
+  for (const auto& r : sim::tree_desc_rows()) rows.insert(r.key);
+  const std::string unknown = error_of("tree_keys", "no_such_key = 1\n");
+  const size_t b = unknown.find("allowed here: ");
+  ASSERT_NE(b, std::string::npos) << unknown;
+  std::stringstream list(unknown.substr(b + 14, unknown.find(')', b) - b - 14));
+  for (std::string k; std::getline(list, k, ',');) read.insert(k.substr(k.find_first_not_of(' ')));
+  read.insert("file");  // asked for (has) only when no preset is given
+  EXPECT_EQ(read, rows);
+  const std::string lod = error_of("tree_lod", "sway_lod = \"no_such_name\"\n");
+  EXPECT_NE(lod.find("(allowed: auto, full, branches, trunk)"), std::string::npos) << lod;
+  for (const auto& r : sim::tree_desc_rows()) {
+    if (std::string(r.key) == "sway_lod")
+      EXPECT_STREQ(r.allowed_note, "`auto`, `full`, `branches`, `trunk`");
+  }
+  EXPECT_NE(error_of("tree_yaw", "yaw = 400.0\n").find(":3: tree[0].yaw"), std::string::npos);
+  EXPECT_NE(error_of("tree_pos", "position = [0.0, 2e6, 0.0]\n").find(":3: tree[0].position"), std::string::npos);
+  SceneDesc d = scene_from_preset("birch");
+  d.trees[0].yaw_deg = 400.0f;
+  try {
+    Scene s(d);
+    ADD_FAILURE() << "yaw 400 accepted from code";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("tree[0].yaw"), std::string::npos) << e.what();
+  }
+  d.trees[0].yaw_deg = 0.0f;
+  d.trees[0].position.y = std::nanf("");
+  EXPECT_THROW(Scene s(d), InputError);
 }

@@ -19,6 +19,7 @@
 #include "sim/beam_solver.h"
 #include "sim/kernel_data.h"
 #include "sim/leaves.h"
+#include "sim/scene_param_table.h"
 #include "sim/paper_solver.h"
 #include "sim/sim_param_table.h"
 #include "treesway/core/error.h"
@@ -70,16 +71,8 @@ SwayLod read_sway_lod(config::Table& t) {
 
 SceneLodDesc parse_lod_table(config::Table& t) {
   SceneLodDesc l;
-  l.branches_beyond_m = t.number("branches_beyond", l.branches_beyond_m, 0.0, 1e7, "m");
-  l.trunk_beyond_m = t.number("trunk_beyond", l.trunk_beyond_m, 0.0, 1e7, "m");
-  if (l.trunk_beyond_m < l.branches_beyond_m)
-    throw InputError(t.where(t.has("trunk_beyond") ? "trunk_beyond" : "branches_beyond"),
-                     "trunk_beyond (" + std::to_string(l.trunk_beyond_m) + " m) is nearer than branches_beyond (" +
-                         std::to_string(l.branches_beyond_m) + " m); allowed: trunk_beyond >= branches_beyond");
-  l.hysteresis_m = t.number("hysteresis", l.hysteresis_m, 0.0, 1e6, "m");
-  l.blend_s = t.number("blend_time", l.blend_s, 0.0, 60.0, "s");
-  l.branches_wind_lattice = t.integer("branches_wind_lattice", l.branches_wind_lattice, 2, 16);
-  l.trunk_wind_lattice = t.integer("trunk_wind_lattice", l.trunk_wind_lattice, 2, 16);
+  config::read_rows(t, l, sim::lod_rows());  // the one table of [lod] (sim/scene_param_table.cpp)
+  sim::check_lod_order(l, t.where(t.has("trunk_beyond") ? "trunk_beyond" : "branches_beyond"));
   t.finish();
   return l;
 }
@@ -122,8 +115,7 @@ SceneDesc load_scene_file(const std::string& path, const Limits& limits) {
     td.species = sp.label;
     td.params = params_of(sp, tt.where(sp.is_file ? "file" : "preset"));
     td.seed = read_seed(tt, "seed", 1);
-    td.position = tt.vec3("position", Vec3(0.0f), -1e6, 1e6, "m");
-    td.yaw_deg = static_cast<float>(tt.number("yaw", 0.0, -360.0, 360.0, "degrees"));
+    config::read_rows(tt, td, sim::tree_desc_rows());  // position, yaw (sim/scene_param_table.cpp)
     td.sway_lod = read_sway_lod(tt);
     tt.finish();
     d.trees.push_back(std::move(td));
@@ -237,15 +229,8 @@ const char* sway_lod_name(SwayLod lod) {
 }
 
 void validate_lod(const SceneLodDesc& l) {
-  require_range(l.branches_beyond_m, 0.0, 1e7, "lod.branches_beyond", {}, "m");
-  require_range(l.trunk_beyond_m, 0.0, 1e7, "lod.trunk_beyond", {}, "m");
-  if (l.trunk_beyond_m < l.branches_beyond_m)
-    throw InputError("lod.trunk_beyond: " + std::to_string(l.trunk_beyond_m) + " m is nearer than lod.branches_beyond (" +
-                     std::to_string(l.branches_beyond_m) + " m); allowed: trunk_beyond >= branches_beyond");
-  require_range(l.hysteresis_m, 0.0, 1e6, "lod.hysteresis", {}, "m");
-  require_range(l.blend_s, 0.0, 60.0, "lod.blend_time", {}, "s");
-  require_range(double(l.branches_wind_lattice), 2.0, 16.0, "lod.branches_wind_lattice");
-  require_range(double(l.trunk_wind_lattice), 2.0, 16.0, "lod.trunk_wind_lattice");
+  config::check_rows(l, sim::lod_rows(), "lod.");
+  sim::check_lod_order(l, SourceLocation{"", 0, "lod.trunk_beyond"});
 }
 
 const char* sway_kernel_isa(SwayIsa requested) { return sim::simd_level_name(sim::sway_kernels(requested).level); }
@@ -333,9 +318,7 @@ struct Scene::Impl {
     std::map<std::pair<std::string, uint64_t>, size_t> by_key;
     std::map<const Tree*, size_t> by_tree;  // trees the caller grew
     for (const SceneTreeDesc& td : desc.trees) {
-      for (int k = 0; k < 3; ++k)
-        if (!std::isfinite(td.position[k])) throw InputError("tree position must be finite");
-      if (!std::isfinite(td.yaw_deg)) throw InputError("tree yaw must be finite");
+      sim::validate_tree_desc(td, size_t(&td - desc.trees.data()));  // a file's ranges (sim/scene_param_table.cpp)
       const auto key = std::make_pair(td.species, td.seed);
       auto it = by_key.find(key);
       bool known = it != by_key.end();

@@ -18,6 +18,7 @@
 #include "sway_record.h"
 #include "treesway/core/error.h"
 #include "treesway/io/gltf_export.h"
+#include "treesway/io/scene_file.h"
 #include "treesway/sim/scene.h"
 #include "treesway/tree/mesh.h"
 #include "treesway/wind/wind_field.h"

@@ -12,6 +12,7 @@
 #include "treesway/core/error.h"
 #include "treesway/io/atomic_file.h"
 #include "treesway/io/plot.h"
+#include "treesway/io/scene_file.h"
 #include "treesway/sim/scene.h"
 #include "treesway/wind/perlin.h"
 #include "treesway/wind/wind_field.h"

@@ -7,6 +7,7 @@
 #include <cstdlib>
 
 #include "treesway/core/error.h"
+#include "treesway/io/scene_file.h"
 
 namespace treesway::app {
 

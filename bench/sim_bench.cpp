@@ -15,6 +15,7 @@
 #include "sim/paper_solver.h"
 #include "sim_trees.h"
 #include "treesway/core/parallel.h"
+#include "treesway/io/scene_file.h"
 #include "treesway/sim/scene.h"
 #include "treesway/tree/tree_params.h"
 #include "treesway/wind/wind_field.h"

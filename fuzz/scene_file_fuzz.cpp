@@ -9,6 +9,7 @@
 #include <string>
 
 #include "treesway/core/error.h"
+#include "treesway/io/scene_file.h"
 #include "treesway/sim/scene.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {

@@ -16,6 +16,7 @@
 #include "tree/tree_param_table.h"
 #include "wind/wind_param_table.h"
 #include "treesway/core/error.h"
+#include "treesway/io/scene_file.h"
 #include "treesway/sim/scene.h"
 
 using namespace treesway;

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "treesway/core/error.h"
+#include "treesway/io/scene_file.h"
 #include "treesway/sim/scene.h"
 #include "treesway/sim/spectrum.h"
 #include "treesway/tree/tree_params.h"

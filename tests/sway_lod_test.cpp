@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "sim/kernel_data.h"
+#include "treesway/io/scene_file.h"
 #include "treesway/sim/measure.h"
 #include "treesway/sim/scene.h"
 #include "treesway/tree/tree_params.h"

@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <string>
 
+#include "treesway/io/scene_file.h"
 #include "treesway/render/camera.h"
 #include "treesway/sim/scene.h"
 

@@ -14,6 +14,7 @@
 
 #include "treesway/io/gltf_export.h"
 #include "treesway/io/obj.h"
+#include "treesway/io/scene_file.h"
 #include "treesway/sim/measure.h"
 #include "treesway/sim/scene.h"
 #include "treesway/tree/mesh.h"

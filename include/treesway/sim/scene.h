@@ -71,7 +71,8 @@ struct SceneTreeDesc {
   SwayLod sway_lod = SwayLod::automatic;
 };
 
-/// Everything a scene file says (docs/scene-format.md).
+/// Everything a scene file says (docs/scene-format.md; read by load_scene_file,
+/// treesway/io/scene_file.h).
 struct SceneDesc {
   std::vector<SceneTreeDesc> trees;
   WindParams wind;
@@ -81,8 +82,6 @@ struct SceneDesc {
   std::string source;  ///< file it came from, or "preset:NAME"
 };
 
-/// Loads a scene file (TOML); errors name file:line and key.
-SceneDesc load_scene_file(const std::string& path, const Limits& limits = {});
 /// A one-tree scene of a preset species in default wind.
 SceneDesc scene_from_preset(const std::string& preset, uint64_t seed = 1);
 

@@ -1,0 +1,206 @@
+// Scene files (docs/scene-format.md): the TOML of a scene read into a SceneDesc, the Scene
+// runtime's input (sim/scene.h). [wind] goes through the wind module's reader, [sim] through
+// the one table of its keys (sim/sim_param_table.cpp); species are presets or tree files
+// relative to the scene file.
+#include "treesway/io/scene_file.h"
+
+#include <climits>
+#include <filesystem>
+#include <map>
+
+#include "core/config.h"
+#include "sim/sim_param_table.h"
+#include "treesway/core/error.h"
+#include "treesway/core/rng.h"
+#include "wind/wind_config.h"
+
+namespace treesway {
+
+namespace {
+
+SimParams parse_sim_table(config::Table& t) {
+  SimParams p;
+  p.solver = parse_solver_name(t.choice("solver", "beam", {"beam", "paper"}));
+  // Every other key from the one table (sim/sim_param_table.cpp), as validate_sim_params checks it.
+  for (const sim::SimParamInfo& r : sim::sim_param_table()) {
+    if (auto m = std::get_if<double SimParams::*>(&r.member))
+      p.**m = t.number(r.key, p.**m, r.lo, r.hi, r.unit);
+    else if (auto i = std::get_if<int SimParams::*>(&r.member))
+      p.**i = t.integer(r.key, p.**i, int(r.lo), int(r.hi));
+    else if (auto b = std::get_if<bool SimParams::*>(&r.member))
+      p.**b = t.boolean(r.key, p.**b);
+  }
+  t.finish();
+  return p;
+}
+
+// A tree's species: `preset = "name"` or `file = "path"` (relative to the scene file).
+struct SpeciesRef {
+  std::string label;  // preset name or resolved path
+  bool is_file = false;
+};
+
+SpeciesRef read_species(config::Table& t, const std::filesystem::path& dir, const std::string& what) {
+  const bool has_p = t.has("preset"), has_f = t.has("file");
+  if (has_p == has_f)
+    throw InputError(t.where(has_p ? "file" : "preset"),
+                     what + " needs exactly one of preset = \"NAME\" or file = \"PATH\"");
+  if (has_p) return {t.string("preset", ""), false};
+  std::filesystem::path f = t.string("file", "");
+  if (f.is_relative()) f = dir / f;
+  return {f.lexically_normal().string(), true};
+}
+
+SwayLod read_sway_lod(config::Table& t) {
+  const std::string v = t.choice("sway_lod", "auto", {"auto", "full", "branches", "trunk"});
+  return v == "full" ? SwayLod::full : v == "branches" ? SwayLod::branches : v == "trunk" ? SwayLod::trunk : SwayLod::automatic;
+}
+
+SceneLodDesc parse_lod_table(config::Table& t) {
+  SceneLodDesc l;
+  l.branches_beyond_m = t.number("branches_beyond", l.branches_beyond_m, 0.0, 1e7, "m");
+  l.trunk_beyond_m = t.number("trunk_beyond", l.trunk_beyond_m, 0.0, 1e7, "m");
+  if (l.trunk_beyond_m < l.branches_beyond_m)
+    throw InputError(t.where(t.has("trunk_beyond") ? "trunk_beyond" : "branches_beyond"),
+                     "trunk_beyond (" + std::to_string(l.trunk_beyond_m) + " m) is nearer than branches_beyond (" +
+                         std::to_string(l.branches_beyond_m) + " m); allowed: trunk_beyond >= branches_beyond");
+  l.hysteresis_m = t.number("hysteresis", l.hysteresis_m, 0.0, 1e6, "m");
+  l.blend_s = t.number("blend_time", l.blend_s, 0.0, 60.0, "s");
+  l.branches_wind_lattice = t.integer("branches_wind_lattice", l.branches_wind_lattice, 2, 16);
+  l.trunk_wind_lattice = t.integer("trunk_wind_lattice", l.trunk_wind_lattice, 2, 16);
+  t.finish();
+  return l;
+}
+
+uint64_t read_seed(config::Table& t, const char* key, uint64_t fallback) {
+  return static_cast<uint64_t>(t.integer(key, static_cast<int>(fallback), 0, INT_MAX));
+}
+
+}  // namespace
+
+SceneDesc load_scene_file(const std::string& path, const Limits& limits) {
+  const toml::table root = config::parse_file(path, limits.max_file_bytes, "scene file");
+  config::Table t(root, path, "");
+  SceneDesc d;
+  d.source = path;
+  const std::filesystem::path dir = std::filesystem::path(path).parent_path();
+  if (auto w = t.table("wind")) {
+    d.wind_seed = read_seed(*w, "seed", 1);
+    d.wind = parse_wind_table(*w);
+  }
+  if (auto s = t.table("sim")) d.sim = parse_sim_table(*s);
+  if (auto l = t.table("lod")) d.lod = parse_lod_table(*l);
+
+  std::map<std::string, TreeParams> cache;
+  auto params_of = [&](const SpeciesRef& s, const SourceLocation& where) -> const TreeParams& {
+    auto it = cache.find(s.label);
+    if (it != cache.end()) return it->second;
+    try {
+      TreeParams p = s.is_file ? load_tree_file(s.label, limits.max_file_bytes) : load_preset(s.label);
+      return cache.emplace(s.label, std::move(p)).first->second;
+    } catch (const InputError& e) {
+      throw InputError(where, e.what());
+    }
+  };
+
+  auto trees = t.tables("tree");
+  for (auto& tt : trees) {
+    const SpeciesRef sp = read_species(tt, dir, "[[tree]]");
+    SceneTreeDesc td;
+    td.species = sp.label;
+    td.params = params_of(sp, tt.where(sp.is_file ? "file" : "preset"));
+    td.seed = read_seed(tt, "seed", 1);
+    td.position = tt.vec3("position", Vec3(0.0f), -1e6, 1e6, "m");
+    td.yaw_deg = static_cast<float>(tt.number("yaw", 0.0, -360.0, 360.0, "degrees"));
+    td.sway_lod = read_sway_lod(tt);
+    tt.finish();
+    d.trees.push_back(std::move(td));
+  }
+  if (auto f = t.table("forest")) {
+    // N trees on a jittered grid: rows x columns cells of `spacing` metres, each tree moved by
+    // up to jitter * spacing / 2 and turned at random; `variants` distinct seeds are shared
+    // among the trees (instances share a template, so memory grows with variants, not count).
+    // One species (preset / file) or a weighted list ([[forest.species]]), drawn per tree
+    // from its own random stream, so a one-species forest keeps its layout.
+    struct ForestSpecies {
+      SpeciesRef ref;
+      const TreeParams* params = nullptr;
+      double weight = 1.0;
+      int variants = 0;
+      SwayLod lod = SwayLod::automatic;
+      int planted = 0;
+    };
+    std::vector<ForestSpecies> kinds;
+    auto list = f->tables("species");
+    const int rows = f->integer("rows", 4, 1, 10000), cols = f->integer("columns", 4, 1, 10000);
+    const double spacing = f->number("spacing", 8.0, 0.01, 1e4, "m");
+    const double jitter = f->number("jitter", 0.5, 0.0, 1.0);
+    const Vec3 origin = f->vec3("origin", Vec3(0.0f), -1e6, 1e6, "m");
+    const uint64_t seed = read_seed(*f, "seed", 1);
+    const int variants = f->integer("variants", 3, 1, 1000);
+    const bool random_yaw = f->boolean("random_yaw", true);
+    const SwayLod forest_lod = read_sway_lod(*f);
+    if (list.empty()) {
+      ForestSpecies k;
+      k.ref = read_species(*f, dir, "[forest]");
+      k.params = &params_of(k.ref, f->where(k.ref.is_file ? "file" : "preset"));
+      k.variants = variants;
+      k.lod = forest_lod;
+      kinds.push_back(k);
+    } else {
+      if (f->has("preset") || f->has("file"))
+        throw InputError(f->where(f->has("preset") ? "preset" : "file"),
+                         "[forest] takes either preset / file or a [[forest.species]] list, not both");
+      for (auto& st : list) {
+        ForestSpecies k;
+        k.ref = read_species(st, dir, "[[forest.species]]");
+        k.params = &params_of(k.ref, st.where(k.ref.is_file ? "file" : "preset"));
+        k.weight = st.number("weight", 1.0, 1e-6, 1e6);
+        k.variants = st.integer("variants", variants, 1, 1000);
+        k.lod = st.has("sway_lod") ? read_sway_lod(st) : forest_lod;
+        st.finish();
+        kinds.push_back(k);
+      }
+    }
+    if (size_t(rows) * size_t(cols) + d.trees.size() > limits.max_trees)
+      throw InputError(f->where("rows"), "the forest has " + std::to_string(size_t(rows) * size_t(cols)) +
+                                             " trees; at most " + std::to_string(limits.max_trees) +
+                                             " are allowed (--max-trees)");
+    f->finish();
+    double total_weight = 0.0;
+    for (const auto& k : kinds) total_weight += k.weight;
+    Pcg32 rng(mix_seed(seed, 0xF0)), pick(mix_seed(seed, 0xF1));
+    const double x0 = -0.5 * spacing * (cols - 1), y0 = -0.5 * spacing * (rows - 1);
+    d.trees.reserve(d.trees.size() + size_t(rows) * size_t(cols));
+    for (int r = 0; r < rows; ++r)
+      for (int c = 0; c < cols; ++c) {
+        size_t ki = 0;
+        if (kinds.size() > 1) {
+          double u = double(pick.uniform(0.0f, 1.0f)) * total_weight;
+          while (ki + 1 < kinds.size() && u >= kinds[ki].weight) u -= kinds[ki].weight, ++ki;
+        }
+        ForestSpecies& k = kinds[ki];
+        SceneTreeDesc td;
+        td.species = k.ref.label;
+        td.params = *k.params;
+        // One species: variants by grid index, as always; a list: by the species' own count.
+        const int idx = kinds.size() > 1 ? k.planted++ : r * cols + c;
+        td.seed = seed + uint64_t(idx % k.variants);
+        const double jx = 0.5 * jitter * spacing * rng.symmetric(), jy = 0.5 * jitter * spacing * rng.symmetric();
+        td.position = origin + Vec3(float(x0 + c * spacing + jx), float(y0 + r * spacing + jy), 0.0f);
+        td.yaw_deg = random_yaw ? rng.uniform(0.0f, 360.0f) : 0.0f;
+        td.sway_lod = k.lod;
+        d.trees.push_back(std::move(td));
+      }
+  }
+  t.finish();
+  if (d.trees.empty())
+    throw InputError(SourceLocation{path, 1, "tree"}, "the scene has no trees: add [[tree]] tables or a [forest]");
+  if (d.trees.size() > limits.max_trees)
+    throw InputError(SourceLocation{path, 1, "tree"}, "the scene has " + std::to_string(d.trees.size()) +
+                                                          " trees; at most " + std::to_string(limits.max_trees) +
+                                                          " are allowed (--max-trees)");
+  return d;
+}
+
+}  // namespace treesway

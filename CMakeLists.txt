@@ -57,6 +57,8 @@ file(GLOB TREESWAY_LIB_SOURCES CONFIGURE_DEPENDS
 if(EMSCRIPTEN)
   # Built into each browser module instead, with and without -msimd128 (cmake/web.cmake).
   list(REMOVE_ITEM TREESWAY_LIB_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/src/sim/kernels_wasm128.cpp)
+  # The video writer starts ffmpeg as a process; a browser has none.
+  list(REMOVE_ITEM TREESWAY_LIB_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/src/io/video_writer.cpp)
 endif()
 add_library(treesway ${TREESWAY_LIB_SOURCES})
 add_library(treesway::treesway ALIAS treesway)

@@ -14,11 +14,11 @@
 #include "render_options.h"
 #include "treesway/core/error.h"
 #include "treesway/io/atomic_file.h"
+#include "treesway/io/video_writer.h"
 #include "treesway/render/crown_fill.h"
 #include "treesway/render/egl_context.h"
 #include "treesway/render/renderer.h"
 #include "treesway/render/scene_view.h"
-#include "treesway/render/video_writer.h"
 
 namespace treesway::app {
 namespace {

@@ -10,7 +10,7 @@
 
 #include "treesway/core/image.h"
 
-namespace treesway::render {
+namespace treesway {
 
 enum class OutputKind {
   Video,        ///< .mp4 .mkv .mov .webm (H.264 / VP9 via ffmpeg)
@@ -47,4 +47,4 @@ class FfmpegWriter {
   std::unique_ptr<Impl> impl_;
 };
 
-}  // namespace treesway::render
+}  // namespace treesway

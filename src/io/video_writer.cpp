@@ -1,4 +1,4 @@
-#include "treesway/render/video_writer.h"
+#include "treesway/io/video_writer.h"
 
 #include <fcntl.h>
 #include <signal.h>
@@ -21,7 +21,7 @@
 
 extern char** environ;
 
-namespace treesway::render {
+namespace treesway {
 
 namespace {
 
@@ -221,4 +221,4 @@ void FfmpegWriter::finish() {
   m.finished = true;
 }
 
-}  // namespace treesway::render
+}  // namespace treesway

@@ -7,8 +7,8 @@
 #include "command.h"
 #include "common.h"
 #include "progress.h"
+#include "treesway/core/atomic_file.h"
 #include "treesway/core/error.h"
-#include "treesway/io/atomic_file.h"
 #include "treesway/io/gltf_export.h"
 #ifdef TREESWAY_HAVE_RENDER
 #include "treesway/render/egl_context.h"

@@ -3,8 +3,8 @@
 
 #include "command.h"
 #include "common.h"
+#include "treesway/core/atomic_file.h"
 #include "treesway/ifs/ifs.h"
-#include "treesway/io/atomic_file.h"
 #include "treesway/io/obj.h"
 
 namespace treesway::app {

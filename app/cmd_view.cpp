@@ -4,8 +4,8 @@
 #include "command.h"
 #include "common.h"
 #include "render_options.h"
+#include "treesway/core/atomic_file.h"
 #include "treesway/core/error.h"
-#include "treesway/io/atomic_file.h"
 #include "viewer.h"
 
 namespace treesway::app {

@@ -6,7 +6,7 @@
 #include <cstdio>
 
 #include "treesway/core/error.h"
-#include "treesway/render/image.h"
+#include "treesway/core/image.h"
 
 namespace treesway::app {
 
@@ -49,7 +49,7 @@ render::RendererOptions LookOptions::renderer_options(int width, int height) con
   o.height = height;
   o.msaa_samples = msaa;
   o.shadow_map_size = shadow_map;
-  if (!leaf_texture.empty()) o.leaf_texture = render::load_image_rgba(leaf_texture, "--leaf-texture");
+  if (!leaf_texture.empty()) o.leaf_texture = load_image_rgba(leaf_texture, "--leaf-texture");
   require_range(impostor_size, 32, 2048, "impostor size", {"", 0, "--impostor-size"}, "pixels");
   require_range(impostor_views, 4, 16, "impostor views", {"", 0, "--impostor-views"}, "views");
   o.impostor_size = impostor_size;

@@ -23,6 +23,7 @@
 
 #include "progress.h"
 #include "treesway/core/error.h"
+#include "treesway/core/image.h"
 #include "treesway/render/renderer.h"
 #include "treesway/render/scene_view.h"
 #include "treesway/sim/measure.h"
@@ -423,7 +424,7 @@ void Viewer::draw_panels() {
 void Viewer::save_window_png(const std::string& path) {
   int w = 0, h = 0;
   glfwGetFramebufferSize(window_, &w, &h);
-  render::Image img(w, h, 3);
+  Image img(w, h, 3);
   std::vector<uint8_t> raw(img.pixels.size());
   glBindFramebuffer(GL_READ_FRAMEBUFFER, 0);
   glReadBuffer(GL_BACK);
@@ -431,7 +432,7 @@ void Viewer::save_window_png(const std::string& path) {
   glReadPixels(0, 0, w, h, GL_RGB, GL_UNSIGNED_BYTE, raw.data());
   const size_t row = static_cast<size_t>(w) * 3;
   for (int y = 0; y < h; ++y) std::copy_n(&raw[static_cast<size_t>(h - 1 - y) * row], row, img.at(0, y));
-  render::write_png(path, img);
+  write_png(path, img);
   if (!a_.quiet) std::printf("screenshot: %s\n", path.c_str());
   std::fflush(stdout);
 }

@@ -35,8 +35,8 @@
 #include <tuple>
 
 #include "io/gltf_joints.h"
+#include "treesway/core/atomic_file.h"
 #include "treesway/core/error.h"
-#include "treesway/io/atomic_file.h"
 #include "treesway/io/gltf_export.h"
 #include "treesway/io/textures.h"
 #include "treesway/tree/appearance.h"

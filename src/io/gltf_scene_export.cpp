@@ -9,8 +9,8 @@
 
 #include "io/gltf_joints.h"
 #include "sim/sim_param_table.h"
+#include "treesway/core/atomic_file.h"
 #include "treesway/core/error.h"
-#include "treesway/io/atomic_file.h"
 #include "treesway/io/gltf_export.h"
 #include "treesway/sim/scene.h"
 #include "wind/wind_param_table.h"

@@ -10,8 +10,8 @@
 #include <cstring>
 #include <memory>
 
+#include "treesway/core/atomic_file.h"
 #include "treesway/core/error.h"
-#include "treesway/io/atomic_file.h"
 
 namespace treesway {
 namespace {

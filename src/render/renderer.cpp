@@ -15,7 +15,7 @@
 #include "treesway/core/error.h"
 #include "treesway/core/rng.h"
 #include "treesway/render/impostor.h"
-#include "treesway/render/textures.h"
+#include "treesway/io/textures.h"
 
 namespace treesway::render {
 

@@ -16,7 +16,6 @@
 #include "treesway/sim/scene.h"
 
 using namespace treesway;
-using render::Image;
 
 namespace {
 

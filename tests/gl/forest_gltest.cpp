@@ -12,7 +12,6 @@
 #include "treesway/render/renderer.h"
 
 using namespace treesway;
-using render::Image;
 
 namespace {
 

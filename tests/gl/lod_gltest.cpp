@@ -24,7 +24,6 @@
 #include "treesway/tree/tree_params.h"
 
 using namespace treesway;
-using render::Image;
 
 namespace {
 

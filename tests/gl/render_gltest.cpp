@@ -11,13 +11,12 @@
 #include "gl/test_tree.h"
 #include "gl/gl_context.h"
 #include "treesway/core/error.h"
+#include "treesway/io/textures.h"
 #include "treesway/render/egl_context.h"
 #include "treesway/render/renderer.h"
 #include "treesway/render/scene_view.h"
-#include "treesway/render/textures.h"
 
 using namespace treesway;
-using render::Image;
 
 namespace {
 
@@ -242,27 +241,27 @@ TEST(Render, GoldenImage) {
   const Image img = rig.draw(rig.camera("front"));
   const std::filesystem::path golden = std::filesystem::path(TREESWAY_SOURCE_DIR) / "tests/data/render_golden.png";
   if (std::getenv("TREESWAY_UPDATE_GOLDEN")) {
-    render::write_png(golden, img);
+    write_png(golden, img);
     GTEST_SKIP() << "wrote " << golden;
   }
   ASSERT_TRUE(std::filesystem::exists(golden)) << "missing " << golden << "; run with TREESWAY_UPDATE_GOLDEN=1";
-  Image ref = render::load_image_rgba(golden, "golden image");
+  Image ref = load_image_rgba(golden, "golden image");
   Image ref_rgb(ref.width, ref.height, 3);
   for (size_t i = 0, j = 0; i < ref.pixels.size(); i += 4, j += 3)
     ref_rgb.pixels[j] = ref.pixels[i], ref_rgb.pixels[j + 1] = ref.pixels[i + 1], ref_rgb.pixels[j + 2] = ref.pixels[i + 2];
   const double diff = differing_fraction(img, ref_rgb, 24);
-  if (diff > 0.01) render::write_png(std::filesystem::temp_directory_path() / "render_golden_actual.png", img);
+  if (diff > 0.01) write_png(std::filesystem::temp_directory_path() / "render_golden_actual.png", img);
   EXPECT_LE(diff, 0.01) << "differs from " << golden << "; the actual image is in "
                         << (std::filesystem::temp_directory_path() / "render_golden_actual.png");
 }
 
 TEST(Render, UnreadableLeafTextureIsAClearInputError) {
   const auto dir = std::filesystem::temp_directory_path();
-  EXPECT_THROW(render::load_image_rgba(dir / "no-such-leaf.png", "--leaf-texture"), InputError);
+  EXPECT_THROW(load_image_rgba(dir / "no-such-leaf.png", "--leaf-texture"), InputError);
   const auto bad = dir / "treesway-not-a-png.png";
   std::ofstream(bad) << "this is not an image";
   try {
-    render::load_image_rgba(bad, "--leaf-texture");
+    load_image_rgba(bad, "--leaf-texture");
     FAIL() << "expected an InputError";
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("--leaf-texture"), std::string::npos);

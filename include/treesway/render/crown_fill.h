@@ -3,7 +3,7 @@
 // (treesway render --background transparent).
 #pragma once
 
-#include "treesway/render/image.h"
+#include "treesway/core/image.h"
 
 namespace treesway::render {
 

@@ -3,7 +3,7 @@
 // cards textured from it (docs/rendering.md, "Impostors"); exporters can write its images.
 #pragma once
 
-#include "treesway/render/image.h"
+#include "treesway/core/image.h"
 #include "treesway/render/renderer.h"
 
 namespace treesway::render {

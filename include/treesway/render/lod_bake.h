@@ -9,7 +9,7 @@
 // Needs a current OpenGL 3.3 core context (EglContext or a window's), as Renderer does.
 #pragma once
 
-#include "treesway/render/image.h"
+#include "treesway/core/image.h"
 #include "treesway/render/renderer.h"
 #include "treesway/tree/lod.h"
 

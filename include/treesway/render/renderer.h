@@ -20,9 +20,9 @@
 #include <optional>
 #include <string>
 
+#include "treesway/core/image.h"
 #include "treesway/core/math.h"
 #include "treesway/render/camera.h"
-#include "treesway/render/image.h"
 #include "treesway/sim/pose.h"
 #include "treesway/tree/mesh.h"
 #include "treesway/tree/appearance.h"

@@ -8,7 +8,7 @@
 #pragma GCC diagnostic ignored "-Wunused-parameter"
 #pragma GCC diagnostic ignored "-Wpedantic"
 #endif
-#include <tiny_gltf.h>  // the implementation is compiled into the library (src/io/gltf_export.cpp)
+#include <tiny_gltf.h>  // the implementation is compiled into the library (src/io/gltf_document.cpp)
 #if defined(__GNUC__)
 #pragma GCC diagnostic pop
 #endif

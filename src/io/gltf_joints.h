@@ -1,5 +1,5 @@
 // Internal: how the glTF exporter maps a tree's segments and leaves onto skin joints
-// (src/io/gltf_export.cpp; tests/gltf_test.cpp checks the plan). Not installed.
+// (src/io/gltf_joints.cpp; tests/gltf_test.cpp checks the plan). Not installed.
 #pragma once
 
 #include <cstdint>

@@ -8,6 +8,7 @@
 
 #include "core/config.h"
 #include "treesway/core/error.h"
+#include "treesway/io/scene_file.h"
 #include "wind/wind_param_table.h"
 
 namespace treesway::app {

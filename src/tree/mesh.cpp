@@ -4,11 +4,34 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+
+#if defined(__linux__)
+#include <sys/mman.h>
+#endif
 
 #include "treesway/core/error.h"
 
 namespace treesway {
 namespace {
+
+/// A full crown's leaf mesh is 20-50 MB of fresh memory: malloc maps it from the kernel
+/// (glibc: above its mmap threshold, at most 32 MiB), and the first write to each 4 KiB page
+/// takes a page fault, which cost more than writing the vertices (bench/results/tree.md: 31 %
+/// of the oak's generation in the kernel). Asking for transparent huge pages on the buffer's
+/// 2 MiB-aligned interior before the first write takes 512 times fewer faults. A hint only:
+/// where THP is off (or not Linux) nothing changes, and the bytes written are the same.
+template <class T>
+void advise_huge_pages(const std::vector<T>& v) {
+#if defined(__linux__) && defined(MADV_HUGEPAGE)
+  constexpr uintptr_t kHuge = uintptr_t(2) << 20;
+  const uintptr_t begin = reinterpret_cast<uintptr_t>(v.data()), end = begin + v.capacity() * sizeof(T);
+  const uintptr_t lo = (begin + kHuge - 1) & ~(kHuge - 1), hi = end & ~(kHuge - 1);
+  if (hi > lo) (void)madvise(reinterpret_cast<void*>(lo), hi - lo, MADV_HUGEPAGE);
+#else
+  (void)v;
+#endif
+}
 
 /// Vertices around a ring of one branch: full count at the trunk's radius, fewer on thin
 /// twigs. sqrt keeps mid-sized limbs round while 1 cm twigs drop to the minimum: the
@@ -460,9 +483,12 @@ Mesh build_leaf_mesh(const Tree& tree, const Mesh& leaf_model, std::vector<uint3
   // tens of MB; value-initialising it first doubled the memory traffic).
   m.vertices.reserve(nl * mv);
   m.indices.reserve(nl * mi);
+  advise_huge_pages(m.vertices);
+  advise_huge_pages(m.indices);
   if (leaf_of_vertex) {
     leaf_of_vertex->clear();
     leaf_of_vertex->reserve(nl * mv);
+    advise_huge_pages(*leaf_of_vertex);
   }
   for (size_t i = 0; i < nl; ++i) {
     const auto s = size_t(lv.segment[i]);

@@ -624,9 +624,9 @@ BeamSolver::BeamSolver(std::shared_ptr<const BeamModel> model, const Tree& tree,
                        bool leaf_rotations)
     : model_(std::move(model)), kernels_(&kernels) {
   TREESWAY_CHECK(model_->segment_count() == tree.skeleton.size(), "model and tree differ");
-  state_.assign(model_->lane_groups().size(), BeamLaneState{});
-  load_.assign(model_->lane_groups().size(), BeamLaneLoads{});
-  bend_.assign(model_->lane_groups().size(), BeamLaneBend{});
+  // No modal state yet: it is taken by the first step for the levels simulated then
+  // (ensure_state), so a forest whose far trees drop levels before they move, or a still at
+  // t = 0, never holds the full state of every tree.
   if (leaf_rotations) {
     pose_ = Pose::rest(tree);
   } else {
@@ -654,25 +654,33 @@ void BeamSolver::update_lattice() {
   if (n != lattice_.n) lattice_.setup(model_->box_lo(), model_->box_hi(), n);  // the scene resamples it
 }
 
-void BeamSolver::zero_levels(int l0, int l1) {
-  // State and loads are held for the active levels only (a prefix of the groups): a forest of
-  // trunk-only trees keeps one group's state a tree. Raising the levels adds zeroed groups.
+void BeamSolver::zero_levels(int l0) {
+  // State and loads are held for a prefix of the groups (the active levels once a step ran;
+  // none before the first step); the groups past it are at rest. A forest of trunk-only trees
+  // keeps one group's state a tree. Either way the groups of levels l0 and above are at rest
+  // afterwards: going up, the new levels start there (ensure_state adds them zeroed); going
+  // down, the dropped levels' memory is released.
   const auto& lv = model_->level_groups();
   const size_t keep = size_t(lv[size_t(std::clamp(l0, 1, int(lv.size())) - 1)].second);
-  const size_t need = size_t(lv[size_t(std::clamp(l1, 1, int(lv.size())) - 1)].second);
-  if (need > state_.size()) {  // up: the new levels start at rest
-    state_.resize(need, BeamLaneState{});
-    load_.resize(need, BeamLaneLoads{});
-    bend_.resize(need, BeamLaneBend{});
-    for (size_t g = keep; g < need; ++g) state_[g] = {}, load_[g] = {}, bend_[g] = {};
-  } else {  // down: the dropped levels' memory is released
+  if (state_.size() > keep) {
     state_.resize(keep);
     load_.resize(keep);
     bend_.resize(keep);
-    state_.shrink_to_fit();
-    load_.shrink_to_fit();
-    bend_.shrink_to_fit();
+    if (active_levels_ > l0) {  // down (called before active_levels_ drops to l0)
+      state_.shrink_to_fit();
+      load_.shrink_to_fit();
+      bend_.shrink_to_fit();
+    }
   }
+}
+
+void BeamSolver::ensure_state() {
+  const auto& lv = model_->level_groups();
+  const size_t need = size_t(lv[size_t(std::clamp(active_levels_, 1, int(lv.size())) - 1)].second);
+  if (state_.size() >= need) return;
+  state_.resize(need, BeamLaneState{});
+  load_.resize(need, BeamLaneLoads{});
+  bend_.resize(need, BeamLaneBend{});
 }
 
 void BeamSolver::set_simulated_levels(int levels, double blend_s) {
@@ -685,13 +693,13 @@ void BeamSolver::set_simulated_levels(int levels, double blend_s) {
     // drawn (rigid); their poses are brought up to date first, for anyone reading them
     // before the next step.
     complete_pose();
-    zero_levels(active_levels_, levels);
+    zero_levels(active_levels_);
     active_levels_ = levels;
     fade_left_ = 0.0;
   } else if (levels == active_levels_) {
     fade_left_ = 0.0;  // back to the level that was fading out: it goes on from where it is
   } else if (!(blend_s > 0.0)) {
-    zero_levels(levels, active_levels_);
+    zero_levels(levels);
     active_levels_ = levels;
     fade_left_ = 0.0;
     pose_complete_ = false;
@@ -903,6 +911,7 @@ void BeamSolver::gather_children() {
 }
 
 void BeamSolver::step(double t, double dt, const WindSampler& wind) {
+  ensure_state();
   const double tm = t + 0.5 * dt;
   // (t + dt) + dt/2 of the last step and t + dt/2 now differ only by rounding.
   if (!loads_valid_ || std::abs(loads_time_ - tm) > 1e-9 * std::max(1.0, std::abs(tm))) {
@@ -927,7 +936,7 @@ void BeamSolver::step(double t, double dt, const WindSampler& wind) {
     const float ratio = fade_left_ > 0.0 ? static_cast<float>(ramp(fade_left_ / fade_total_) / ramp(x0)) : 0.0f;
     last_fade_ratio_ = ratio;
     if (ratio == 0.0f) {
-      zero_levels(target_levels_, active_levels_);
+      zero_levels(target_levels_);
       active_levels_ = target_levels_;
       update_lattice();
     } else {
@@ -945,6 +954,7 @@ void BeamSolver::step(double t, double dt, const WindSampler& wind) {
 void BeamSolver::solve_static(double t, const WindSampler& wind, int iterations) {
   const auto& brs = model_->branches();
   const auto& slots = model_->branch_slots();
+  ensure_state();
   wind(t, lattice_);
   for (int it = 0; it < iterations; ++it) {
     pose_and_loads();

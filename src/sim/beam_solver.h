@@ -213,7 +213,11 @@ class BeamSolver final : public TreeSolver {
   void complete_pose();
 
  private:
-  void zero_levels(int l0, int l1);
+  /// Puts the groups of levels l0 and above at rest: drops them from the state prefix (and
+  /// releases their memory when levels are dropped).
+  void zero_levels(int l0);
+  /// Extends the state prefix (zeroed) to the groups of the active levels, before a step.
+  void ensure_state();
   void add_proxy_loads();
   int lattice_n_for_active() const;
   void update_lattice();

@@ -259,13 +259,18 @@ void bench_forest_lod(const BenchOptions& o) {
   for (int threads : {1, o.threads}) {
     double segs = 0.0;
     int steps = 0;
+    // Process CPU time per step beside the best wall time: on a shared machine the wall time
+    // is an upper bound, the CPU time (all threads) the steadier figure.
+    const std::clock_t c0 = std::clock();
     const double t = best_time(o.seconds, [&] {
                        for (int k = 0; k < 3; ++k) scene.step(1.0 / 30.0, threads), segs += double(scene.last_step_segments()), ++steps;
                      }) / 3.0;
+    const double cpu_ms = 1e3 * double(std::clock() - c0) / CLOCKS_PER_SEC / double(std::max(1, steps));
     const auto c = scene.sway_lod_counts();
-    char note[200];
-    std::snprintf(note, sizeof note, "%.0f segments/step; trees full %zu, branches %zu, trunk %zu; loaded in %.1f s, %.0f kB/instance",
-                  segs / std::max(1, steps), c[0], c[1], c[2], load_s,
+    char note[256];
+    std::snprintf(note, sizeof note,
+                  "%.1f ms CPU/step; %.0f segments/step; trees full %zu, branches %zu, trunk %zu; loaded in %.1f s, %.0f kB/instance",
+                  cpu_ms, segs / std::max(1, steps), c[0], c[1], c[2], load_s,
                   double(scene.instance_memory_bytes()) / 1e3 / double(scene.tree_count()));
     char val[64];
     std::snprintf(val, sizeof val, "%.1f steps/s", 1.0 / t);

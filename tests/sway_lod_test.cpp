@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <string>
 #include <vector>
 
@@ -329,6 +330,63 @@ TEST(SwayLod, SwitchingLevelsMovesNothingMoreThanTheSwayDoes) {
   EXPECT_LE(sw.max_at_switch, bound);
   EXPECT_LE(sw.max_leaf_step, 1.25 * ref.max_leaf_step);
   EXPECT_GT(hard.max_at_switch, bound) << "the test cannot tell a jump from a fade";
+}
+
+// Leaf flutter beyond [lod] leaves_within: a full-detail pine 45 m away (branches_beyond 60)
+// sways every branch but its leaves come to rest (fading out over blend_time, and back in when
+// the eye returns); the leaves are only what is shown, so the wood moves bit for bit as with
+// flutter everywhere; a tree pinned `full` keeps fluttering.
+TEST(SwayLod, LeavesFlutterOnlyWithinLeavesWithinAndFadeInAndOut) {
+  auto run = [](double leaves_within, SwayLod pin, std::vector<size_t>* leaf_counts, double* max_leaf_step,
+                std::vector<Quat>* rotations) {
+    SceneDesc d;
+    d.trees.push_back(tree_of("pine", 2, Vec3(0.0f), pin));
+    apply_beaufort(d.wind, 6);
+    d.wind_seed = 9;
+    d.lod.leaves_within_m = leaves_within;
+    Scene s(d);
+    std::vector<Quat> prev;
+    const float where[3] = {10.0f, 45.0f, 10.0f};
+    const int per = sanitized() ? 40 : 60;
+    for (int k = 0; k < 3 * per; ++k) {
+      s.set_viewpoint(Vec3(where[k / per], 0.0f, 1.7f));
+      s.step(1.0 / 30.0, 1);
+      EXPECT_EQ(s.sway_lod(0), SwayLod::full);
+      const Pose& p = s.pose(0);
+      leaf_counts->push_back(p.leaf_rotation.size());
+      if (k >= 15 && prev.size() == p.leaf_rotation.size())
+        for (size_t l = 0; l < prev.size(); ++l) {
+          const float c = std::min(1.0f, std::abs(glm::dot(p.leaf_rotation[l], prev[l])));
+          *max_leaf_step = std::max(*max_leaf_step, 2.0 * std::acos(double(c)));
+        }
+      prev = p.leaf_rotation;
+      rotations->insert(rotations->end(), p.rotation.begin(), p.rotation.end());
+    }
+  };
+  std::vector<size_t> near_counts, far_counts, pinned_counts;
+  std::vector<Quat> near_rot, far_rot, pinned_rot;
+  double near_step = 0.0, far_step = 0.0, pinned_step = 0.0;
+  run(1e6, SwayLod::automatic, &near_counts, &near_step, &near_rot);
+  run(30.0, SwayLod::automatic, &far_counts, &far_step, &far_rot);
+  run(30.0, SwayLod::full, &pinned_counts, &pinned_step, &pinned_rot);
+  const size_t per = far_counts.size() / 3, leaves = near_counts.back();
+  ASSERT_GT(leaves, 0u);
+  for (size_t k = 0; k < near_counts.size(); ++k) EXPECT_EQ(near_counts[k], leaves) << k;
+  for (size_t k = 0; k < pinned_counts.size(); ++k) EXPECT_EQ(pinned_counts[k], leaves) << k;
+  // Fading out for blend_time (1 s = 30 steps) after the eye moved away, then at rest, and
+  // fluttering again from the step the eye came back.
+  EXPECT_EQ(far_counts[per + 20], leaves);
+  EXPECT_EQ(far_counts[per + 31], 0u);
+  EXPECT_EQ(far_counts[2 * per - 1], 0u);
+  EXPECT_EQ(far_counts[2 * per], leaves);
+  std::printf("[sway lod] pine, Beaufort 6, leaves_within 30 m, eye at 10 / 45 / 10 m: largest per-step leaf turn %.3f rad "
+              "(flutter everywhere %.3f)\n", far_step, near_step);
+  EXPECT_LE(far_step, 1.25 * near_step) << "the leaves jump when their flutter stops or starts";
+  // The wood is the same, bit for bit.
+  ASSERT_EQ(far_rot.size(), near_rot.size());
+  EXPECT_EQ(0, std::memcmp(far_rot.data(), near_rot.data(), far_rot.size() * sizeof(Quat)));
+  ASSERT_EQ(pinned_rot.size(), near_rot.size());
+  EXPECT_EQ(0, std::memcmp(pinned_rot.data(), near_rot.data(), near_rot.size() * sizeof(Quat)));
 }
 
 }  // namespace

@@ -78,6 +78,7 @@ SceneLodDesc parse_lod_table(config::Table& t) {
                          std::to_string(l.branches_beyond_m) + " m); allowed: trunk_beyond >= branches_beyond");
   l.hysteresis_m = t.number("hysteresis", l.hysteresis_m, 0.0, 1e6, "m");
   l.blend_s = t.number("blend_time", l.blend_s, 0.0, 60.0, "s");
+  l.leaves_within_m = t.number("leaves_within", l.leaves_within_m, 0.0, 1e7, "m");
   l.branches_wind_lattice = t.integer("branches_wind_lattice", l.branches_wind_lattice, 2, 16);
   l.trunk_wind_lattice = t.integer("trunk_wind_lattice", l.trunk_wind_lattice, 2, 16);
   t.finish();
@@ -244,6 +245,7 @@ void validate_lod(const SceneLodDesc& l) {
                      std::to_string(l.branches_beyond_m) + " m); allowed: trunk_beyond >= branches_beyond");
   require_range(l.hysteresis_m, 0.0, 1e6, "lod.hysteresis", {}, "m");
   require_range(l.blend_s, 0.0, 60.0, "lod.blend_time", {}, "s");
+  require_range(l.leaves_within_m, 0.0, 1e7, "lod.leaves_within", {}, "m");
   require_range(double(l.branches_wind_lattice), 2.0, 16.0, "lod.branches_wind_lattice");
   require_range(double(l.trunk_wind_lattice), 2.0, 16.0, "lod.trunk_wind_lattice");
 }
@@ -273,11 +275,14 @@ struct Scene::Impl {
     std::unique_ptr<PoseSync> sync = std::make_unique<PoseSync>();
     bool leaves_resting = false;  // leaf state zero and leaf_rotation identity (below full)
     double leaf_fade_in = 1e300;  // s since the leaves resumed (their flutter fades in over blend_s)
+    // Leaf flutter wanted (full detail within leaves_within of the viewpoint, or pinned full),
+    // and the share of blend_s left while it fades out (the tree still at full detail).
+    bool flutter = true;
+    double leaf_fade_out = 0.0;
     Vec3 position{0.0f};
     Quat yaw{1, 0, 0, 0};
     std::unique_ptr<sim::TreeSolver> solver;
     std::unique_ptr<sim::LeafSolver> leaves;
-    std::vector<Vec3> world_pts, world_v;  // lattice scratch
     // Two lattice snapshots on the wind_sample_dt time grid (tree frame), for interpolation.
     int64_t snap_k[2] = {INT64_MIN, INT64_MIN};
     std::vector<Vec3> snap[2];
@@ -292,6 +297,8 @@ struct Scene::Impl {
   Vec3 eye{0.0f};
   double last_segments = 0.0;  // summed over the sub-steps of the last Scene::step
   std::array<size_t, 3> counts{0, 0, 0};
+  std::vector<size_t> cuts;   // step_all scratch: the threads' ranges of instances
+  std::vector<double> cost;   // and the trees' estimated costs
 
   static int levels_of(SwayLod l) { return l == SwayLod::trunk ? 1 : l == SwayLod::branches ? 2 : INT_MAX; }
   void apply_level(Instance& in, SwayLod level) {
@@ -319,6 +326,23 @@ struct Scene::Impl {
         }
       }
       if (want != in.level) apply_level(in, want);
+      // Leaf flutter: pinned full trees and every tree without a viewpoint always; automatic
+      // trees at full detail within leaves_within (with the same hysteresis).
+      bool flutter = want == SwayLod::full;
+      if (flutter && in.pinned == SwayLod::automatic && has_eye) {
+        const glm::dvec3 d = glm::dvec3(in.position) - glm::dvec3(eye);
+        const double dist = std::sqrt(glm::dot(d, d));
+        flutter = in.flutter ? dist <= l.leaves_within_m + l.hysteresis_m : dist < l.leaves_within_m - l.hysteresis_m;
+      }
+      if (flutter != in.flutter) {
+        in.flutter = flutter;
+        if (!flutter) {
+          in.leaf_fade_out = steps == 0 ? 0.0 : l.blend_s;  // fades out while the leaves still step
+        } else if (in.leaf_fade_out > 0.0) {
+          in.leaf_fade_in = in.leaf_fade_out;  // back before it faded out: from the same share
+          in.leaf_fade_out = 0.0;
+        }
+      }
     }
   }
 
@@ -359,9 +383,10 @@ struct Scene::Impl {
         if (td.params.leaves.areal_density > 0.0f) ssim.leaf_areal_density = td.params.leaves.areal_density;
         if (ssim.solver == SolverKind::Beam)
           tp.beam = std::make_shared<sim::BeamModel>(*tree, td.params.wood, ssim);
-        else
+        else {
           tp.paper = std::make_shared<sim::PaperModel>(*tree, td.params.wood, ssim);
           tp.bend_meter = std::make_shared<BendMeter>(tree->skeleton);
+        }
         tp.leaves = std::make_shared<sim::LeafModel>(*tree, ssim, desc.wind.loop_period);
         tp.tree = std::move(tree);
         ti = templates.size();
@@ -417,12 +442,14 @@ struct Scene::Impl {
     const Vec3 pos = in.position;
     const WindField& w = wind;
     auto sample_at = [&](double t, const sim::WindLattice& l, std::vector<Vec3>& out) {
-      in.world_pts.resize(l.points.size());
-      in.world_v.resize(l.points.size());
+      // Scratch per thread, not per tree (a forest holds none for its instances).
+      thread_local std::vector<Vec3> world_pts, world_v;
+      world_pts.resize(l.points.size());
+      world_v.resize(l.points.size());
       out.resize(l.points.size());
-      for (size_t k = 0; k < l.points.size(); ++k) in.world_pts[k] = pos + yaw * l.points[k];
-      w.velocity_batch(in.world_pts.data(), l.points.size(), t, in.world_v.data());
-      for (size_t k = 0; k < l.points.size(); ++k) out[k] = inv * in.world_v[k];
+      for (size_t k = 0; k < l.points.size(); ++k) world_pts[k] = pos + yaw * l.points[k];
+      w.velocity_batch(world_pts.data(), l.points.size(), t, world_v.data());
+      for (size_t k = 0; k < l.points.size(); ++k) out[k] = inv * world_v[k];
     };
     double wdt = desc.sim.wind_sample_dt;
     // A periodic wind: a whole number of snapshot intervals per period, so the interpolated
@@ -462,9 +489,12 @@ struct Scene::Impl {
     // flutter fades out with the dropped levels and back in when the tree returns to full
     // detail: the leaves keep their own dynamics and only what is shown is blended toward
     // rest (a leaf settles within a step or two, so scaling its state would not fade it).
-    if (in.beam && in.beam->active_levels() < templates[in.tmpl].beam->level_count()) {
+    // So do the leaves of a full-detail tree beyond leaves_within once their flutter faded.
+    if (in.beam && (in.beam->active_levels() < templates[in.tmpl].beam->level_count() ||
+                    (!in.flutter && !(in.leaf_fade_out > 0.0)))) {
       if (!in.leaves_resting) in.leaves->rest(pose);
       in.leaves_resting = true;
+      in.leaf_fade_out = 0.0;
       return;
     }
     const size_t nl = in.leaves->count();
@@ -483,6 +513,11 @@ struct Scene::Impl {
       });
     }
     float shown = in.beam ? in.beam->fade_factor() : 1.0f;
+    if (in.leaf_fade_out > 0.0) {  // flutter off (beyond leaves_within): shown toward rest
+      in.leaf_fade_out = std::max(0.0, in.leaf_fade_out - dt);
+      const double x = in.leaf_fade_out / desc.lod.blend_s;
+      shown *= static_cast<float>(x * x * (3.0 - 2.0 * x));
+    }
     if (in.leaf_fade_in < desc.lod.blend_s) {
       in.leaf_fade_in += dt;
       const double x = std::min(1.0, in.leaf_fade_in / desc.lod.blend_s);
@@ -521,9 +556,35 @@ void Scene::Impl::step_all(double dt, int threads) {
   // Prepare the per-dt tables serially, so the parallel part only reads shared data.
   for (auto& tp : templates)
     if (tp.beam) tp.beam->lane_modes_for(dt);
-  if (inst.size() >= size_t(nt) || nt <= 1) {
-    parallel_for(inst.size(), nt, [&](size_t b, size_t e) {
-      for (size_t i = b; i < e; ++i) step_tree(inst[i], dt, 1);
+  if (nt <= 1) {
+    for (auto& in : inst) step_tree(in, dt, 1);
+  } else if (inst.size() >= size_t(nt)) {
+    // Trees are independent within a step, so how they are split over the threads does not
+    // change a bit; the split only balances the work. A forest seen from its edge has its few
+    // full-detail trees (and their leaves) together in the instance order: equal counts of
+    // trees per thread would leave one thread with nearly all the work. Contiguous ranges of
+    // about equal estimated cost instead (segments stepped, leaves stepped, a fixed part per
+    // tree for its wind lattice and bookkeeping).
+    cuts.assign(size_t(nt) + 1, inst.size());
+    cuts[0] = 0;
+    double total = 0.0;
+    cost.resize(inst.size());
+    for (size_t i = 0; i < inst.size(); ++i) {
+      const Instance& in = inst[i];
+      const bool leaves = in.beam == nullptr || (in.level == SwayLod::full && (in.flutter || in.leaf_fade_out > 0.0));
+      cost[i] = 256.0 + double(in.beam ? in.beam->simulated_segments() : templates[in.tmpl].tree->skeleton.size()) +
+                (leaves && desc.sim.leaf_dynamics ? 0.5 * double(in.leaves->count()) : 0.0);
+      total += cost[i];
+    }
+    double acc = 0.0;
+    size_t r = 1;
+    for (size_t i = 0; i < inst.size() && r < size_t(nt); ++i) {
+      acc += cost[i];
+      while (r < size_t(nt) && acc >= total * double(r) / double(nt)) cuts[r++] = i + 1;
+    }
+    parallel_for(size_t(nt), nt, [&](size_t b, size_t e) {
+      for (size_t k = b; k < e; ++k)
+        for (size_t i = cuts[k]; i < cuts[k + 1]; ++i) step_tree(inst[i], dt, 1);
     });
   } else {
     for (auto& in : inst) step_tree(in, dt, nt);
@@ -603,7 +664,7 @@ size_t Scene::instance_memory_bytes() const {
   for (const auto& in : impl_->instances) {
     b += sizeof(Impl::Instance) + sizeof(Impl::PoseSync) + in.solver->bytes() + in.leaves->bytes() +
          in.solver->pose().leaf_rotation.capacity() * sizeof(Quat) + (in.snap[0].capacity() + in.snap[1].capacity()) * sizeof(Vec3) +
-         (in.world_pts.capacity() + in.world_v.capacity()) * sizeof(Vec3);
+         0;
   }
   return b;
 }

@@ -21,7 +21,8 @@ namespace treesway {
 /// Sway level of detail (docs/physics.md "Sway LOD"): how many branch levels of a tree the
 /// beam solver simulates. Dropped levels ride rigidly at their rest shape on their simulated
 /// parent; their wind and leaf loads still act on it, so the trunk moves about as in the full
-/// model. Leaves flutter at `full` only (elsewhere they rest on their segments). The paper
+/// model. Leaves flutter at `full` only, and for `auto` trees only within
+/// SceneLodDesc::leaves_within (elsewhere they rest on their segments). The paper
 /// solver always simulates everything.
 enum class SwayLod : uint8_t {
   full = 0,      ///< every branch level, leaf flutter included
@@ -45,6 +46,13 @@ struct SceneLodDesc {
   /// Going to a coarser level, the dropped levels' modal state fades to zero over this time
   /// (simulated s) before they stop, so nothing jumps. s, [0, 60]; 0 = at once.
   double blend_s = 1.0;
+  /// Leaf flutter only within this distance (m, [0, 1e7]): a full-detail tree farther away
+  /// sways every branch but its leaves rest on their segments (their flutter fades out over
+  /// blend_s; it is only what is shown, the leaves' drag loads the wood either way). A 5 cm
+  /// leaf 30 m away is about a pixel and a half at 720 lines and 45 degrees of view: its
+  /// flutter moves it by under a pixel. Trees pinned `full`, and every tree without a
+  /// viewpoint, always flutter.
+  double leaves_within_m = 30.0;
   /// Wind lattice points per axis (as [sim] wind_lattice, which caps them) while a tree steps
   /// only its trunk and first-order branches, or only its trunk: a far tree needs the wind's
   /// large structures alone, and sampling the wind field is most of a trunk-only tree's cost.

@@ -337,7 +337,9 @@ struct Scene::Impl {
       if (flutter != in.flutter) {
         in.flutter = flutter;
         if (!flutter) {
-          in.leaf_fade_out = steps == 0 ? 0.0 : l.blend_s;  // fades out while the leaves still step
+          // Fades out while the leaves still step; a tree turning coarser fades its leaves
+          // with its dropped levels instead (BeamSolver::fade_factor), not twice.
+          in.leaf_fade_out = steps == 0 || want != SwayLod::full ? 0.0 : l.blend_s;
         } else if (in.leaf_fade_out > 0.0) {
           in.leaf_fade_in = in.leaf_fade_out;  // back before it faded out: from the same share
           in.leaf_fade_out = 0.0;

@@ -491,9 +491,11 @@ struct Scene::Impl {
     // flutter fades out with the dropped levels and back in when the tree returns to full
     // detail: the leaves keep their own dynamics and only what is shown is blended toward
     // rest (a leaf settles within a step or two, so scaling its state would not fade it).
-    // So do the leaves of a full-detail tree beyond leaves_within once their flutter faded.
+    // So do the leaves of a full-detail tree beyond leaves_within once their flutter faded
+    // (a tree turning coarser keeps stepping fluttering leaves while its levels fade out, and
+    // leaves already at rest stay so).
     if (in.beam && (in.beam->active_levels() < templates[in.tmpl].beam->level_count() ||
-                    (!in.flutter && !(in.leaf_fade_out > 0.0)))) {
+                    (!in.flutter && !(in.leaf_fade_out > 0.0) && (in.level == SwayLod::full || in.leaves_resting)))) {
       if (!in.leaves_resting) in.leaves->rest(pose);
       in.leaves_resting = true;
       in.leaf_fade_out = 0.0;

@@ -340,7 +340,7 @@ TEST(ParamsTable, LodValuesOutOfRangeFailFromFilesAndFromCodeAlike) {
     }
     ++checked;
   }
-  EXPECT_EQ(checked, 6);
+  EXPECT_EQ(checked, 7);  // every [lod] key
   SceneLodDesc l;
   l.trunk_beyond_m = 10.0;  // nearer than branches_beyond (60)
   EXPECT_THROW(validate_lod(l), InputError);

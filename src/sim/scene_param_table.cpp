@@ -13,6 +13,10 @@ const std::vector<config::ParamRow<SceneLodDesc>>& lod_rows() {
        "a tree turns coarser only beyond distance + hysteresis, finer only within distance - hysteresis"},
       {"blend_time", &P::blend_s, 0.0, 60.0, "s", "",
        "dropped levels fade out over this simulated time (0: at once)"},
+      {"leaves_within", &P::leaves_within_m, 0.0, 1e7, "m", "",
+       "leaf flutter only within this distance: a `full` tree farther away sways every branch while its leaves "
+       "rest on their segments (fading out over `blend_time`; the wood's motion is the same bit for bit). Trees "
+       "pinned `full` always flutter"},
       {"branches_wind_lattice", &P::branches_wind_lattice, 2, 16, "", "", "wind lattice points per axis at `branches`",
        false, nullptr, "capped by `[sim] wind_lattice`"},
       {"trunk_wind_lattice", &P::trunk_wind_lattice, 2, 16, "", "", "wind lattice points per axis at `trunk`", false,

@@ -156,6 +156,25 @@ ClipKeys GltfWriter::Impl::add_keys(BufferBuilder& bb) const {
   return keys;
 }
 
+namespace {
+
+// One sampler (linearly interpolated keys: `output` at the times `input`) and the channel that
+// plays it on a node's `path`, appended in the order the file has always had them.
+void add_linear_channel(tinygltf::Animation& anim, int input, int output, int node, const char* path) {
+  tinygltf::AnimationSampler sampler;
+  sampler.input = input;
+  sampler.interpolation = "LINEAR";
+  sampler.output = output;
+  anim.samplers.push_back(sampler);
+  tinygltf::AnimationChannel channel;
+  channel.sampler = static_cast<int>(anim.samplers.size() - 1);
+  channel.target_node = node;
+  channel.target_path = path;
+  anim.channels.push_back(channel);
+}
+
+}  // namespace
+
 void GltfWriter::Impl::add_channels(tinygltf::Animation& anim, BufferBuilder& bb, ClipKeys& keys, size_t ti, int first_node) const {
   const size_t S = keys.samples;
   const size_t nj = trees[ti].plan.joints.size();
@@ -163,29 +182,11 @@ void GltfWriter::Impl::add_channels(tinygltf::Animation& anim, BufferBuilder& bb
     const size_t g = trees[keys.key_tree[ti]].first_joint + j;  // the joint whose keys this one plays
     if (keys.rot_acc[g] < 0)
       keys.rot_acc[g] = bb.accessor(keys.rot_view, keys.rot_slot[g] * S * sizeof(Quat), S, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC4);
-    tinygltf::AnimationSampler rs;
-    rs.input = keys.time_accessor;
-    rs.interpolation = "LINEAR";
-    rs.output = keys.rot_acc[g];
-    anim.samplers.push_back(rs);
-    tinygltf::AnimationChannel rc;
-    rc.sampler = static_cast<int>(anim.samplers.size() - 1);
-    rc.target_node = first_node + static_cast<int>(j);
-    rc.target_path = "rotation";
-    anim.channels.push_back(rc);
+    add_linear_channel(anim, keys.time_accessor, keys.rot_acc[g], first_node + static_cast<int>(j), "rotation");
     if (keys.moves[g]) {
-      tinygltf::AnimationSampler ts;
-      ts.input = keys.time_accessor;
-      ts.interpolation = "LINEAR";
       if (keys.trans_acc[g] < 0)
         keys.trans_acc[g] = bb.accessor(keys.trans_view, keys.moving_slot[g] * S * sizeof(Vec3), S, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC3);
-      ts.output = keys.trans_acc[g];
-      anim.samplers.push_back(ts);
-      tinygltf::AnimationChannel tc;
-      tc.sampler = static_cast<int>(anim.samplers.size() - 1);
-      tc.target_node = first_node + static_cast<int>(j);
-      tc.target_path = "translation";
-      anim.channels.push_back(tc);
+      add_linear_channel(anim, keys.time_accessor, keys.trans_acc[g], first_node + static_cast<int>(j), "translation");
     }
   }
 }

@@ -114,30 +114,30 @@ SceneDesc load_scene_file(const std::string& path, const Limits& limits) {
     // among the trees (instances share a template, so memory grows with variants, not count).
     // One species (preset / file) or a weighted list ([[forest.species]]), drawn per tree
     // from its own random stream, so a one-species forest keeps its layout.
+    // The keys' ranges and the docs' table: sim/scene_param_table.cpp (forest_rows,
+    // forest_species_rows); species, seeds and sway_lod read beside the rows.
     struct ForestSpecies {
       SpeciesRef ref;
       const TreeParams* params = nullptr;
-      double weight = 1.0;
-      int variants = 0;
-      SwayLod lod = SwayLod::automatic;
+      sim::ForestSpeciesDesc desc;
       int planted = 0;
     };
     std::vector<ForestSpecies> kinds;
     auto list = f->tables("species");
-    const int rows = f->integer("rows", 4, 1, 10000), cols = f->integer("columns", 4, 1, 10000);
-    const double spacing = f->number("spacing", 8.0, 0.01, 1e4, "m");
-    const double jitter = f->number("jitter", 0.5, 0.0, 1.0);
-    const Vec3 origin = f->vec3("origin", Vec3(0.0f), -1e6, 1e6, "m");
-    const uint64_t seed = read_seed(*f, "seed", 1);
-    const int variants = f->integer("variants", 3, 1, 1000);
-    const bool random_yaw = f->boolean("random_yaw", true);
-    const SwayLod forest_lod = read_sway_lod(*f);
+    sim::SceneForestDesc fd;
+    config::read_rows(*f, fd, sim::forest_rows());
+    fd.seed = read_seed(*f, "seed", fd.seed);
+    fd.sway_lod = read_sway_lod(*f);
+    const int rows = fd.rows, cols = fd.columns;
+    const double spacing = fd.spacing_m, jitter = fd.jitter;
+    const uint64_t seed = fd.seed;
     if (list.empty()) {
       ForestSpecies k;
       k.ref = read_species(*f, dir, "[forest]");
       k.params = &params_of(k.ref, f->where(k.ref.is_file ? "file" : "preset"));
-      k.variants = variants;
-      k.lod = forest_lod;
+      k.desc.weight = 1.0;
+      k.desc.variants = fd.variants;
+      k.desc.sway_lod = fd.sway_lod;
       kinds.push_back(k);
     } else {
       if (f->has("preset") || f->has("file"))
@@ -147,9 +147,9 @@ SceneDesc load_scene_file(const std::string& path, const Limits& limits) {
         ForestSpecies k;
         k.ref = read_species(st, dir, "[[forest.species]]");
         k.params = &params_of(k.ref, st.where(k.ref.is_file ? "file" : "preset"));
-        k.weight = st.number("weight", 1.0, 1e-6, 1e6);
-        k.variants = st.integer("variants", variants, 1, 1000);
-        k.lod = st.has("sway_lod") ? read_sway_lod(st) : forest_lod;
+        k.desc.variants = fd.variants;  // the forest's, unless the species sets its own
+        config::read_rows(st, k.desc, sim::forest_species_rows());
+        k.desc.sway_lod = st.has("sway_lod") ? read_sway_lod(st) : fd.sway_lod;
         st.finish();
         kinds.push_back(k);
       }
@@ -160,7 +160,7 @@ SceneDesc load_scene_file(const std::string& path, const Limits& limits) {
                                              " are allowed (--max-trees)");
     f->finish();
     double total_weight = 0.0;
-    for (const auto& k : kinds) total_weight += k.weight;
+    for (const auto& k : kinds) total_weight += k.desc.weight;
     Pcg32 rng(mix_seed(seed, 0xF0)), pick(mix_seed(seed, 0xF1));
     const double x0 = -0.5 * spacing * (cols - 1), y0 = -0.5 * spacing * (rows - 1);
     d.trees.reserve(d.trees.size() + size_t(rows) * size_t(cols));
@@ -169,7 +169,7 @@ SceneDesc load_scene_file(const std::string& path, const Limits& limits) {
         size_t ki = 0;
         if (kinds.size() > 1) {
           double u = double(pick.uniform(0.0f, 1.0f)) * total_weight;
-          while (ki + 1 < kinds.size() && u >= kinds[ki].weight) u -= kinds[ki].weight, ++ki;
+          while (ki + 1 < kinds.size() && u >= kinds[ki].desc.weight) u -= kinds[ki].desc.weight, ++ki;
         }
         ForestSpecies& k = kinds[ki];
         SceneTreeDesc td;
@@ -177,11 +177,11 @@ SceneDesc load_scene_file(const std::string& path, const Limits& limits) {
         td.params = *k.params;
         // One species: variants by grid index, as always; a list: by the species' own count.
         const int idx = kinds.size() > 1 ? k.planted++ : r * cols + c;
-        td.seed = seed + uint64_t(idx % k.variants);
+        td.seed = seed + uint64_t(idx % k.desc.variants);
         const double jx = 0.5 * jitter * spacing * rng.symmetric(), jy = 0.5 * jitter * spacing * rng.symmetric();
-        td.position = origin + Vec3(float(x0 + c * spacing + jx), float(y0 + r * spacing + jy), 0.0f);
-        td.yaw_deg = random_yaw ? rng.uniform(0.0f, 360.0f) : 0.0f;
-        td.sway_lod = k.lod;
+        td.position = fd.origin + Vec3(float(x0 + c * spacing + jx), float(y0 + r * spacing + jy), 0.0f);
+        td.yaw_deg = fd.random_yaw ? rng.uniform(0.0f, 360.0f) : 0.0f;
+        td.sway_lod = k.desc.sway_lod;
         d.trees.push_back(std::move(td));
       }
   }

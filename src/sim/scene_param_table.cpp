@@ -58,6 +58,51 @@ void validate_tree_desc(const SceneTreeDesc& t, size_t index) {
   config::check_rows(t, tree_desc_rows(), "tree[" + std::to_string(index) + "].");
 }
 
+const std::vector<config::ParamRow<SceneForestDesc>>& forest_rows() {
+  using P = SceneForestDesc;
+  // In the reader's order (the first bad key is the one reported).
+  static const std::vector<config::ParamRow<P>> rows = {
+      {.key = "preset", .member = {}, .help = "the species (exactly one of `preset` and `file`, or a `[[forest.species]]` list)",
+       .default_text = "-", .allowed_note = "as for `[[tree]]`"},
+      {.key = "file", .member = {}, .help = "path relative to the scene file", .default_text = "-",
+       .allowed_note = "as for `[[tree]]`"},
+      {"rows", &P::rows, 1, 10000, "", "", "grid rows (along y)"},
+      {"columns", &P::columns, 1, 10000, "", "", "grid columns (along x)"},
+      {"spacing", &P::spacing_m, 0.01, 1e4, "m", "", "grid cell size"},
+      {"jitter", &P::jitter, 0.0, 1.0, "", "", "random offset as a fraction of a cell"},
+      {"origin", &P::origin, -1e6, 1e6, "m", "", "centre of the grid"},
+      {.key = "seed", .member = {}, .help = "seeds the layout and the first tree variant", .default_text = "1",
+       .allowed_note = "0 .. 2147483647"},
+      {"variants", &P::variants, 1, 1000, "", "", "number of distinct tree seeds"},
+      {"random_yaw", &P::random_yaw, 0, 0, "", "", "turn each tree at random"},
+      {.key = "sway_lod", .member = {}, .help = "sway level of every tree of the forest", .default_text = "`\"auto\"`",
+       .allowed_note = "`auto`, `full`, `branches`, `trunk`"},
+  };
+  return rows;
+}
+
+const std::vector<config::ParamRow<ForestSpeciesDesc>>& forest_species_rows() {
+  using P = ForestSpeciesDesc;
+  static const std::vector<config::ParamRow<P>> rows = {
+      {.key = "preset", .member = {}, .help = "the species (exactly one of `preset` and `file`)", .default_text = "-",
+       .allowed_note = "as for `[[tree]]`"},
+      {.key = "file", .member = {}, .help = "path relative to the scene file", .default_text = "-",
+       .allowed_note = "as for `[[tree]]`"},
+      {"weight", &P::weight, 1e-6, 1e6, "", "", "the share of trees drawn of it"},
+      {.key = "variants", .member = &P::variants, .lo = 1, .hi = 1000,
+       .help = "number of distinct tree seeds of this species", .default_text = "the forest's"},
+      {.key = "sway_lod", .member = {}, .help = "sway level of this species' trees", .default_text = "the forest's",
+       .allowed_note = "`auto`, `full`, `branches`, `trunk`"},
+  };
+  return rows;
+}
+
+std::string forest_markdown() { return config::rows_markdown_header() + config::rows_markdown(forest_rows()); }
+
+std::string forest_species_markdown() {
+  return config::rows_markdown_header() + config::rows_markdown(forest_species_rows());
+}
+
 std::string tree_desc_markdown() { return config::rows_markdown_header() + config::rows_markdown(tree_desc_rows()); }
 
 std::string lod_params_markdown() { return config::rows_markdown_header() + config::rows_markdown(lod_rows()); }

@@ -5,6 +5,7 @@
 // code alike, with the same key.
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <cstdlib>
 #include <cmath>
 #include <cstring>
@@ -69,6 +70,12 @@ TEST(ParamsDocs, LodTableInSceneFormatIsGenerated) {
 
 TEST(ParamsDocs, TreeDescTableInSceneFormatIsGenerated) {
   expect_generated("docs/scene-format.md", sim::tree_desc_markdown(), "src/sim/scene_param_table.cpp ([[tree]])");
+}
+
+TEST(ParamsDocs, ForestTablesInSceneFormatAreGenerated) {
+  expect_generated("docs/scene-format.md", sim::forest_markdown(), "src/sim/scene_param_table.cpp ([forest])");
+  expect_generated("docs/scene-format.md", sim::forest_species_markdown(),
+                   "src/sim/scene_param_table.cpp ([[forest.species]])");
 }
 
 TEST(ParamsDocs, TreeTablesInTreeFormatAreGenerated) {
@@ -397,4 +404,84 @@ TEST(ParamsTable, TreeDescRowsAreTheReadersKeysAndRangesHoldFromCode) {
   d.trees[0].yaw_deg = 0.0f;
   d.trees[0].position.y = std::nanf("");
   EXPECT_THROW(Scene s(d), InputError);
+}
+
+// [forest] and [[forest.species]]: every numeric row above and below its range is rejected
+// from a scene file, naming file:line: the key and what is allowed; and the rows are exactly
+// the keys the reader accepts.
+namespace {
+template <class S>
+int check_forest_rows(const std::vector<config::ParamRow<S>>& rows, const std::string& head,
+                      const std::string& tail, int line, const std::string& prefix) {
+  const std::string dir = ::testing::TempDir();
+  int checked = 0;
+  for (const config::ParamRow<S>& r : rows) {
+    const bool is_int = std::holds_alternative<int S::*>(r.member);
+    const bool is_vec3 = std::holds_alternative<Vec3 S::*>(r.member);
+    if (!is_int && !is_vec3 && !std::holds_alternative<double S::*>(r.member)) continue;
+    for (const double bad : {r.hi + 1.0, r.lo - 1.0}) {
+      const std::string v = is_int ? std::to_string(int(bad)) : std::to_string(bad);
+      const std::string file = dir + "/forest_table_" + prefix + r.key + (bad > r.hi ? "_hi" : "_lo") + ".toml";
+      std::ofstream(file) << head << r.key << " = " << (is_vec3 ? "[0.0, " + v + ", 0.0]" : v) << "\n" << tail;
+      try {
+        (void)load_scene_file(file);
+        ADD_FAILURE() << prefix << r.key << " = " << bad << " accepted from a file";
+      } catch (const InputError& e) {
+        const std::string what = e.what();
+        EXPECT_NE(what.find(file + ":" + std::to_string(line) + ": " + prefix + r.key), std::string::npos) << what;
+        auto g = [](double x) {  // as the reader prints a bound
+          char buf[32];
+          std::snprintf(buf, sizeof buf, "%g", x);
+          return std::string(buf);
+        };
+        EXPECT_NE(what.find("(allowed: " + g(r.lo) + " to " + g(r.hi)), std::string::npos) << what;
+      }
+    }
+    ++checked;
+  }
+  return checked;
+}
+
+std::set<std::string> forest_keys_read(const std::string& text) {
+  const std::string file = ::testing::TempDir() + "/forest_keys.toml";
+  std::ofstream(file) << text;
+  std::string what = "(accepted)";
+  try {
+    (void)load_scene_file(file);
+  } catch (const InputError& e) {
+    what = e.what();
+  }
+  std::set<std::string> read;
+  const size_t b = what.find("allowed here: ");
+  EXPECT_NE(b, std::string::npos) << what;
+  if (b == std::string::npos) return read;
+  std::stringstream list(what.substr(b + 14, what.find(')', b) - b - 14));
+  for (std::string k; std::getline(list, k, ',');) read.insert(k.substr(k.find_first_not_of(' ')));
+  return read;
+}
+
+template <class S>
+std::set<std::string> row_keys(const std::vector<config::ParamRow<S>>& rows) {
+  std::set<std::string> keys;
+  for (const config::ParamRow<S>& r : rows) keys.insert(r.key);
+  return keys;
+}
+}  // namespace
+
+TEST(ParamsTable, ForestValuesOutOfRangeFailFromFiles) {
+  EXPECT_EQ(check_forest_rows(sim::forest_rows(), "[forest]\npreset = \"birch\"\n", "", 3, "forest."), 6);
+  EXPECT_EQ(check_forest_rows(sim::forest_species_rows(), "[forest]\n[[forest.species]]\npreset = \"birch\"\n", "", 4,
+                              "forest.species[0]."),
+            2);
+}
+
+TEST(ParamsTable, ForestRowsAreTheReadersKeys) {
+  std::set<std::string> read = forest_keys_read("[forest]\npreset = \"birch\"\nno_such_key = 1\n");
+  read.insert("file");  // asked for (has) only when no preset is given
+  read.erase("species");  // the [[forest.species]] list, a table of its own
+  EXPECT_EQ(read, row_keys(sim::forest_rows()));
+  read = forest_keys_read("[forest]\n[[forest.species]]\npreset = \"birch\"\nno_such_key = 1\n");
+  read.insert("file");
+  read.insert("sway_lod");  // asked for (has) before it is read: absent, the forest's
+  EXPECT_EQ(read, row_keys(sim::forest_species_rows()));
 }

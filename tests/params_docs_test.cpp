@@ -134,7 +134,9 @@ TEST(ParamsTable, WindValuesOutOfRangeFailFromFilesAndFromCodeAlike) {
       const double low = r.open_lo ? r.lo : r.lo - 1.0;
       if (auto m = std::get_if<double WindParams::*>(&r.member)) q.**m = low;
       if (auto i = std::get_if<int WindParams::*>(&r.member)) q.**i = int(low);
-      if (!(r.zero_is_off && low == 0.0)) EXPECT_THROW(validate(q), InputError) << r.key << " = " << low;
+      if (!(r.zero_is_off && low == 0.0)) {
+        EXPECT_THROW(validate(q), InputError) << r.key << " = " << low;
+      }
     }
     ++checked;
   }
@@ -142,7 +144,9 @@ TEST(ParamsTable, WindValuesOutOfRangeFailFromFilesAndFromCodeAlike) {
   // Every flag is a distinct name.
   std::set<std::string> flags;
   for (const WindParamInfo& r : wind_param_table())
-    if (*r.flag) EXPECT_TRUE(flags.insert(r.flag).second) << r.flag;
+    if (*r.flag) {
+      EXPECT_TRUE(flags.insert(r.flag).second) << r.flag;
+    }
 }
 
 // Every row: its upper bound + something is rejected from a scene file and from code, and
@@ -388,8 +392,9 @@ TEST(ParamsTable, TreeDescRowsAreTheReadersKeysAndRangesHoldFromCode) {
   const std::string lod = error_of("tree_lod", "sway_lod = \"no_such_name\"\n");
   EXPECT_NE(lod.find("(allowed: auto, full, branches, trunk)"), std::string::npos) << lod;
   for (const auto& r : sim::tree_desc_rows()) {
-    if (std::string(r.key) == "sway_lod")
+    if (std::string(r.key) == "sway_lod") {
       EXPECT_STREQ(r.allowed_note, "`auto`, `full`, `branches`, `trunk`");
+    }
   }
   EXPECT_NE(error_of("tree_yaw", "yaw = 400.0\n").find(":3: tree[0].yaw"), std::string::npos);
   EXPECT_NE(error_of("tree_pos", "position = [0.0, 2e6, 0.0]\n").find(":3: tree[0].position"), std::string::npos);

@@ -1,17 +1,6 @@
 // glTF export: round trip through tinygltf (the library writes, tinygltf reads it back),
 // skinning reproduces the poses we fed in, the loop seam, the joint cap, bad input.
-#if defined(__GNUC__)
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wconversion"
-#pragma GCC diagnostic ignored "-Wsign-conversion"
-#pragma GCC diagnostic ignored "-Wshadow"
-#pragma GCC diagnostic ignored "-Wunused-parameter"
-#pragma GCC diagnostic ignored "-Wpedantic"
-#endif
-#include <tiny_gltf.h>  // the implementation is compiled into the library (src/io/gltf_document.cpp)
-#if defined(__GNUC__)
-#pragma GCC diagnostic pop
-#endif
+#include "io/gltf_document.h"  // tinygltf, with its warnings silenced once; its implementation is in the library
 
 #include <gtest/gtest.h>
 

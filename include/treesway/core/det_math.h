@@ -15,6 +15,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 
 namespace treesway::dm {
 
@@ -93,12 +94,19 @@ inline void sincos(double x, double& s, double& c) {
   double r;
   const int k = detail::reduce(x, r);
   const double ks = detail::kernel_sin(r), kc = detail::kernel_cos(r);
-  switch (k) {
-    case 0: s = ks; c = kc; return;
-    case 1: s = kc; c = -ks; return;
-    case 2: s = -ks; c = -kc; return;
-    default: s = -kc; c = ks; return;
-  }
+  // The quadrant's swap and signs as bit operations, not a switch: for the angles of leaf
+  // placement (a phyllotaxis spiral) k follows no pattern the branch predictor learns, and the
+  // mispredicted jump cost more than the polynomials (44 -> 28 ns a call on random angles,
+  // bench/results/tree.md run 7). k = 0: (ks, kc); 1: (kc, -ks); 2: (-ks, -kc); 3: (-kc, ks);
+  // a negation is a flip of the sign bit, so the bits are those of the switch.
+  uint64_t bs, bc;
+  std::memcpy(&bs, &ks, sizeof bs);
+  std::memcpy(&bc, &kc, sizeof bc);
+  const uint64_t swap = (bs ^ bc) & (uint64_t(0) - uint64_t(k & 1));
+  bs ^= swap ^ (uint64_t((k >> 1) & 1) << 63);
+  bc ^= swap ^ (uint64_t(((k + 1) >> 1) & 1) << 63);
+  std::memcpy(&s, &bs, sizeof bs);
+  std::memcpy(&c, &bc, sizeof bc);
 }
 
 /// e^x: x = k ln 2 + r, |r| <= ln2 / 2, Taylor series of e^r to r^13 (error < 1e-17), times 2^k.

@@ -3,6 +3,8 @@
 // 9k bark + 21k leaf vertices in ~20 ms; results and the comparison in bench/results/tree.md.
 #include <benchmark/benchmark.h>
 
+#include <string>
+
 #include "treesway/ifs/ifs.h"
 #include "treesway/tree/mesh.h"
 #include "treesway/tree/tree_params.h"
@@ -18,7 +20,7 @@ void BM_Generate(benchmark::State& state) {
   const TreeParams p = load_preset(kPresets[state.range(0)]);
   size_t segments = 0, leaves = 0;
   for (auto _ : state) {
-    Tree t = generate_tree(p, 1);
+    Tree t = generate_tree(p, 1, {}, 1);
     segments = t.skeleton.size();
     leaves = t.leaves.count();
     benchmark::DoNotOptimize(t.skeleton.base.data());
@@ -29,25 +31,34 @@ void BM_Generate(benchmark::State& state) {
   state.counters["segments/s"] = benchmark::Counter(double(segments), benchmark::Counter::kIsIterationInvariantRate);
 }
 
-// Everything ez-tree does for a tree: skeleton, leaves, bark mesh and leaf mesh.
-void BM_GenerateWithMeshes(benchmark::State& state) {
+// Everything ez-tree does for a tree: skeleton, leaves, bark mesh and leaf mesh, on `threads`
+// threads (leaf placement and the leaf mesh run in parallel; the bits do not depend on it).
+void generate_with_meshes(benchmark::State& state, int threads) {
   const TreeParams p = load_preset(kPresets[state.range(0)]);
   const Mesh model = build_leaf_model(p.leaves.aspect, p.leaves.crossed);
   size_t bark_v = 0, leaf_v = 0;
   for (auto _ : state) {
-    Tree t = generate_tree(p, 1);
+    Tree t = generate_tree(p, 1, {}, threads);
     Mesh bark = build_bark_mesh(t.skeleton);
-    Mesh leaves = build_leaf_mesh(t, model);
+    Mesh leaves = build_leaf_mesh(t, model, nullptr, threads);
     bark_v = bark.vertices.size();
     leaf_v = leaves.vertices.size();
     benchmark::DoNotOptimize(bark.vertices.data());
     benchmark::DoNotOptimize(leaves.vertices.data());
   }
-  state.SetLabel(kPresets[state.range(0)]);
+  state.SetLabel(std::string(kPresets[state.range(0)]) + ", " + std::to_string(threads) + " thread" +
+                 (threads == 1 ? "" : "s"));
   state.counters["bark_vertices"] = double(bark_v);
   state.counters["leaf_vertices"] = double(leaf_v);
   state.counters["vertices/s"] = benchmark::Counter(double(bark_v + leaf_v), benchmark::Counter::kIsIterationInvariantRate);
 }
+
+// One thread: the CPU-time figure of bench/results/tree.md's earlier runs.
+void BM_GenerateWithMeshes(benchmark::State& state) { generate_with_meshes(state, 1); }
+
+// Several threads (range 1): read the wall-clock column and vertices/s from real time, since
+// the CPU column counts the calling thread only.
+void BM_GenerateWithMeshesThreads(benchmark::State& state) { generate_with_meshes(state, int(state.range(1))); }
 
 // Filling caller-owned memory (the GPU-upload path): no allocation inside the loop.
 void BM_BarkMeshInto(benchmark::State& state) {
@@ -78,5 +89,9 @@ void BM_ChaosGame(benchmark::State& state) {
 
 BENCHMARK(BM_Generate)->DenseRange(0, 5)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_GenerateWithMeshes)->DenseRange(0, 5)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_GenerateWithMeshesThreads)
+    ->ArgsProduct({benchmark::CreateDenseRange(0, 5, 1), {2}})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 BENCHMARK(BM_BarkMeshInto)->DenseRange(0, 5)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_ChaosGame)->Unit(benchmark::kMillisecond);

@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <fstream>
 
+#include "treesway/tree/mesh.h"
 #include "treesway/tree/stats.h"
 #include "treesway/tree/tree_params.h"
 
@@ -140,6 +141,30 @@ TEST(Determinism, SameSeedSameBytesOtherSeedOtherTree) {
     EXPECT_TRUE(same_tree(a, b)) << name;
     EXPECT_FALSE(same_tree(a, c)) << name;
     EXPECT_EQ(a.seed, 42u);
+  }
+}
+
+TEST(Determinism, SameTreeAndLeafMeshAtAnyThreadCount) {
+  // Leaf placement and the leaf mesh run in parallel by blocks of branches / leaves; each
+  // branch draws from its own streams and writes its own slots, so the count of threads must
+  // not show in a single bit. 3 threads on 2 cores also gives blocks that run one after another.
+  for (const char* name : {"oak", "willow", "spruce"}) {
+    const TreeParams p = load_preset(name);
+    const Tree one = generate_tree(p, 9, {}, 1);
+    const Mesh model = build_leaf_model(p.leaves.aspect, p.leaves.crossed);
+    std::vector<uint32_t> owner_one;
+    const Mesh mesh_one = build_leaf_mesh(one, model, &owner_one, 1);
+    for (int threads : {2, 3, 0}) {
+      const Tree t = generate_tree(p, 9, {}, threads);
+      EXPECT_TRUE(same_tree(one, t)) << name << " at " << threads << " threads";
+      std::vector<uint32_t> owner;
+      const Mesh mesh = build_leaf_mesh(t, model, &owner, threads);
+      ASSERT_EQ(mesh.vertices.size(), mesh_one.vertices.size()) << name;
+      EXPECT_EQ(0, std::memcmp(mesh.vertices.data(), mesh_one.vertices.data(), mesh.vertices.size() * sizeof(MeshVertex)))
+          << name << " at " << threads << " threads";
+      EXPECT_EQ(mesh.indices, mesh_one.indices) << name;
+      EXPECT_EQ(owner, owner_one) << name;
+    }
   }
 }
 

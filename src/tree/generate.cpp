@@ -5,6 +5,7 @@
 
 #include "core/prefault.h"
 #include "treesway/core/det_math.h"
+#include "treesway/core/parallel.h"
 #include "treesway/core/rng.h"
 #include "treesway/tree/appearance.h"
 #include "treesway/tree/tree_params.h"
@@ -71,78 +72,41 @@ void place_leaf(const LeafParams& l, Pcg32& rng, const Quat& carrier, Vec3 origi
   rotation = glm::normalize(carrier * glm::quat_cast(m) * twist);
 }
 
-/// Room for n more leaves in every array of `lv`, prefaulted (core/prefault.h), for appending
-/// without zero-filling first.
-void reserve_leaves(Leaves& lv, size_t n) {
-  lv.segment.reserve(lv.count() + n);
-  lv.position.reserve(lv.count() + n);
-  lv.rotation.reserve(lv.count() + n);
-  lv.size.reserve(lv.count() + n);
-  lv.tint.reserve(lv.count() + n);
-  lv.phase.reserve(lv.count() + n);
-  prefault(lv.segment);
-  prefault(lv.position);
-  prefault(lv.rotation);
-  prefault(lv.size);
-  prefault(lv.tint);
-  prefault(lv.phase);
-}
+/// Where placed leaves go: the tree's leaf arrays, sized to the final count, and (for the
+/// pipe model) each leaf's radial direction and fraction along its segment. Each branch's
+/// leaves have a fixed range of indices (grow_leaves counts them first), so the branches can
+/// be placed on several threads at once, each writing only its own slots.
+struct LeafSlots {
+  int32_t* segment;
+  Vec3* position;
+  Quat* rotation;
+  float *size, *tint, *phase;
+  Vec3* radial;  // null without the pipe model
+  float* f;      // null without the pipe model
 
-/// Appends placed leaves to a Leaves (and, for the pipe model, each leaf's radial direction
-/// and fraction along its segment) a block at a time: the values go to small arrays that stay
-/// in cache, and each full block is appended with one copy per array, in place of a
-/// push_back per value into eight arrays, which GCC did not inline into grow_leaves (the
-/// oak's generation: 559 M -> 528 M instructions under callgrind, bench/results/tree.md run 6).
-class LeafWriter {
- public:
-  LeafWriter(Leaves& out, std::vector<Vec3>* radial, std::vector<float>* f)
-      : out_(out), radial_(radial), f_(f), block_(std::make_unique<Block>()) {}
-  ~LeafWriter() = default;
-  LeafWriter(const LeafWriter&) = delete;
-  LeafWriter& operator=(const LeafWriter&) = delete;
-
-  void add(int32_t segment, Vec3 position, Quat rotation, float size, float tint, float phase, Vec3 radial, float f) {
-    Block& b = *block_;
-    b.segment[n_] = segment;
-    b.position[n_] = position;
-    b.rotation[n_] = rotation;
-    b.size[n_] = size;
-    b.tint[n_] = tint;
-    b.phase[n_] = phase;
-    b.radial[n_] = radial;
-    b.f[n_] = f;
-    if (++n_ == kBlock) flush();
+  void set(size_t i, int32_t seg, Vec3 pos, Quat rot, float sz, float tn, float ph, Vec3 rad, float fr) const {
+    segment[i] = seg;
+    position[i] = pos;
+    rotation[i] = rot;
+    size[i] = sz;
+    tint[i] = tn;
+    phase[i] = ph;
+    if (radial) {
+      radial[i] = rad;
+      f[i] = fr;
+    }
   }
-  /// Appends what is buffered; call once after the last add.
-  void flush() {
-    const Block& b = *block_;
-    out_.segment.insert(out_.segment.end(), b.segment, b.segment + n_);
-    out_.position.insert(out_.position.end(), b.position, b.position + n_);
-    out_.rotation.insert(out_.rotation.end(), b.rotation, b.rotation + n_);
-    out_.size.insert(out_.size.end(), b.size, b.size + n_);
-    out_.tint.insert(out_.tint.end(), b.tint, b.tint + n_);
-    out_.phase.insert(out_.phase.end(), b.phase, b.phase + n_);
-    if (radial_) radial_->insert(radial_->end(), b.radial, b.radial + n_);
-    if (f_) f_->insert(f_->end(), b.f, b.f + n_);
-    n_ = 0;
-  }
-
- private:
-  static constexpr size_t kBlock = 512;  // 30 KiB of buffer
-  struct Block {
-    int32_t segment[kBlock];
-    Vec3 position[kBlock];
-    Quat rotation[kBlock];
-    float size[kBlock], tint[kBlock], phase[kBlock];
-    Vec3 radial[kBlock];
-    float f[kBlock];
-  };
-  Leaves& out_;
-  std::vector<Vec3>* radial_;
-  std::vector<float>* f_;
-  std::unique_ptr<Block> block_;
-  size_t n_ = 0;
 };
+
+/// v resized to n, its memory mapped first (core/prefault.h): a full crown's leaf arrays are
+/// tens of MB, and one fault per page cost more than the values (bench/results/tree.md).
+template <class T>
+void size_leaf_array(std::vector<T>& v, size_t n) {
+  v.clear();
+  v.reserve(n);
+  prefault(v);
+  v.resize(n);
+}
 
 /// Pipe model (Shinozaki, Yoda, Hozumi & Kira 1964, Jpn. J. Ecol. 14: 97-105): the wood
 /// cross-section at a point is proportional to the leaf area it supplies beyond that point.
@@ -185,13 +149,21 @@ void apply_pipe_model(float ratio, Tree& tree, const std::vector<Vec3>& leaf_rad
 /// spiral phyllotaxis; 137.5 deg is the golden angle); then the short shoots of [shoots]
 /// along the same wood, each with its cluster of leaves. Each leaf is the shared model of
 /// skeleton.h turned so its blade leaves its carrier at `angle` from the axis, outward.
-void grow_leaves(const LeafParams& l, const ShootParams& sh, uint64_t seed, const Limits& limits, Tree& tree) {
+///
+/// Each branch draws from random streams of its own (seeded by the branch's index), so its
+/// leaves do not depend on the other branches: the branches are placed on up to `threads`
+/// threads, each into its own range of the leaf arrays, and the tree is the same bits at any
+/// thread count (tests/determinism_test.cpp).
+void grow_leaves(const LeafParams& l, const ShootParams& sh, uint64_t seed, const Limits& limits, int threads,
+                 Tree& tree) {
   const Skeleton& sk = tree.skeleton;
   const size_t nb = sk.branches.size();
   std::vector<uint32_t> per_branch(nb, 0), shoots_of(nb, 0);
   std::vector<BearingSpan> span(nb);
+  std::vector<size_t> first(nb + 1, 0);  // branch b's leaves are [first[b], first[b + 1])
   size_t total = 0;
   for (size_t b = 0; b < nb; ++b) {
+    first[b] = total;
     const Branch& br = sk.branches[b];
     BearingSpan& sp = span[b];
     sp.lo.resize(size_t(br.segment_count));
@@ -199,7 +171,10 @@ void grow_leaves(const LeafParams& l, const ShootParams& sh, uint64_t seed, cons
       sp.lo[size_t(i)] = bearing_from(l, sk, br, i);
       sp.total += 1.0f - sp.lo[size_t(i)];
     }
-    if (sp.total <= 0.0f) continue;
+    if (sp.total <= 0.0f) {
+      first[b + 1] = total;
+      continue;
+    }
     const float seg_len = sk.length[size_t(br.first_segment)];
     const float len = sp.total * seg_len;
     // Random rounding keeps the expected count exact for short twigs (density * length < 1).
@@ -212,40 +187,44 @@ void grow_leaves(const LeafParams& l, const ShootParams& sh, uint64_t seed, cons
     }
     if (sh.spacing > 0.0f) shoots_of[b] = uint32_t(std::floor(len / sh.spacing + rng.uniform()));
     total += per_branch[b] + size_t(shoots_of[b]) * size_t(sh.leaves);
+    first[b + 1] = total;
   }
   if (total > limits.max_leaves)
     throw InputError("this tree would have " + std::to_string(total) + " leaves, more than the limit of " +
                      std::to_string(limits.max_leaves) +
                      " (raise it with --max-leaves, or lower leaves.density, leaves.max_radius or raise "
                      "shoots.spacing in the tree file)");
-  // Reserved and appended in order, not resized: a full crown's leaves are tens of MB, and
-  // zero-filling them first was 7 % of the oak's generation (bench/results/tree.md, run 5).
   Leaves& lv = tree.leaves;
-  reserve_leaves(lv, total);
   const bool pipe = l.pipe_ratio > 0.0f;
   std::vector<Vec3> leaf_radial;
   std::vector<float> leaf_f;
+  size_leaf_array(lv.segment, total);
+  size_leaf_array(lv.position, total);
+  size_leaf_array(lv.rotation, total);
+  size_leaf_array(lv.size, total);
+  size_leaf_array(lv.tint, total);
+  size_leaf_array(lv.phase, total);
   if (pipe) {
-    leaf_radial.reserve(total);
-    leaf_f.reserve(total);
-    prefault(leaf_radial);
-    prefault(leaf_f);
+    size_leaf_array(leaf_radial, total);
+    size_leaf_array(leaf_f, total);
   }
+  const LeafSlots out{lv.segment.data(), lv.position.data(), lv.rotation.data(), lv.size.data(), lv.tint.data(),
+                      lv.phase.data(),   pipe ? leaf_radial.data() : nullptr,  pipe ? leaf_f.data() : nullptr};
   const Quat identity(1.0f, 0.0f, 0.0f, 0.0f);
-  LeafWriter writer(lv, pipe ? &leaf_radial : nullptr, pipe ? &leaf_f : nullptr);
-  // Appends one leaf: its stalk and orientation (place_leaf), then its segment and random
-  // size, tint and phase drawn in that order.
-  auto add_leaf = [&](size_t s, float f, Vec3 radial_dir, Pcg32& rng, const Quat& carrier, Vec3 origin, float r,
-                      float z, Vec3 radial, float alpha) {
+  // Writes leaf i: its stalk and orientation (place_leaf), then its segment and random size,
+  // tint and phase drawn in that order.
+  auto add_leaf = [&](size_t& i, size_t s, float f, Vec3 radial_dir, Pcg32& rng, const Quat& carrier, Vec3 origin,
+                      float r, float z, Vec3 radial, float alpha) {
     Vec3 position;
     Quat rotation;
     place_leaf(l, rng, carrier, origin, r, z, radial, alpha, position, rotation);
     const float size = l.size * (1.0f + l.size_variation * rng.symmetric());
     const float tint = l.tint_variation * rng.symmetric();
     const float phase = rng.uniform();
-    writer.add(int32_t(s), position, rotation, size, tint, phase, radial_dir, f);
+    out.set(i++, int32_t(s), position, rotation, size, tint, phase, radial_dir, f);
   };
-  for (size_t b = 0; b < nb; ++b) {
+  auto place_branch = [&](size_t b) {
+    size_t i = first[b];
     const Branch& br = sk.branches[b];
     const BearingSpan& sp = span[b];
     // The k-th of `count` places spread evenly along the bearing span, each moved by up to
@@ -272,7 +251,7 @@ void grow_leaves(const LeafParams& l, const ShootParams& sh, uint64_t seed, cons
         azimuth += l.phyllotaxis_deg * kDeg;
         const float alpha = std::clamp(l.angle_deg + l.angle_variation_deg * rng.symmetric(), 0.0f, 180.0f) * kDeg;
         const Vec3 radial = radial_at(azimuth);
-        add_leaf(s, f, radial, rng, identity, Vec3(0.0f), r, f * sk.length[s], radial, alpha);
+        add_leaf(i, s, f, radial, rng, identity, Vec3(0.0f), r, f * sk.length[s], radial, alpha);
       }
     }
     // Short shoots: the last IFS level, each a map of the base cylinder onto a short axis
@@ -308,25 +287,37 @@ void grow_leaves(const LeafParams& l, const ShootParams& sh, uint64_t seed, cons
           leaf_az += l.phyllotaxis_deg * kDeg;
           const float alpha =
               std::clamp(sh.leaf_spread_deg + l.angle_variation_deg * rng.symmetric(), 0.0f, 180.0f) * kDeg;
-          add_leaf(s, f, radial, rng, q, base, 0.0f, along, radial_at(leaf_az), alpha);
+          add_leaf(i, s, f, radial, rng, q, base, 0.0f, along, radial_at(leaf_az), alpha);
         }
       }
     }
-  }
-  writer.flush();
-  TREESWAY_CHECK(lv.count() == total, "leaf count disagrees with the placement");
+    TREESWAY_CHECK(i == first[b + 1], "branch " + std::to_string(b) + ": leaf count disagrees with the placement");
+  };
+  // Blocks of whole branches holding about equal numbers of leaves (the leaves sit mostly on
+  // the last, finest levels, which come last in breadth-first order): block k starts at the
+  // first branch whose leaves start at or after k / t of the total. The split changes which
+  // thread writes a slot, never what is written.
+  const size_t t = std::max<size_t>(1, std::min<size_t>(size_t(resolve_threads(threads)), total / 4096 + 1));
+  parallel_for(t, int(t), [&](size_t k0, size_t k1) {
+    for (size_t k = k0; k < k1; ++k) {
+      const auto branch_at = [&](size_t j) {
+        return j == t ? nb : size_t(std::lower_bound(first.begin(), first.end() - 1, total * j / t) - first.begin());
+      };
+      for (size_t b = branch_at(k), e = branch_at(k + 1); b < e; ++b) place_branch(b);
+    }
+  });
   if (pipe) apply_pipe_model(l.pipe_ratio, tree, leaf_radial, leaf_f);
 }
 
 }  // namespace
 
-Tree generate_tree(const TreeParams& params, uint64_t seed, const Limits& limits) {
+Tree generate_tree(const TreeParams& params, uint64_t seed, const Limits& limits, int threads) {
   config::check_rows(params.leaves, leaf_rows(), "leaves.");
   config::check_rows(params.shoots, shoot_rows(), "shoots.");
   Tree tree;
   tree.seed = seed;
   ifs::grow_skeleton(params.ifs, seed, limits, tree.skeleton);
-  grow_leaves(params.leaves, params.shoots, seed, limits, tree);
+  grow_leaves(params.leaves, params.shoots, seed, limits, threads, tree);
   tree.leaves.blade_aspect = params.leaves.aspect;
   tree.leaves.blade_fill = leaf_card_fill(resolve_leaf_shape(params.leaves.shape, params.name, params.leaves.crossed));
   return tree;

@@ -7,6 +7,7 @@
 #include <cstdint>
 
 #include "core/prefault.h"
+#include "treesway/core/parallel.h"
 #include "treesway/core/error.h"
 
 namespace treesway {
@@ -457,52 +458,43 @@ Mesh build_leaf_model(float aspect, bool crossed) {
   return m;
 }
 
-Mesh build_leaf_mesh(const Tree& tree, const Mesh& leaf_model, std::vector<uint32_t>* leaf_of_vertex) {
+Mesh build_leaf_mesh(const Tree& tree, const Mesh& leaf_model, std::vector<uint32_t>* leaf_of_vertex, int threads) {
   const Skeleton& sk = tree.skeleton;
   const Leaves& lv = tree.leaves;
   const size_t nl = lv.count(), mv = leaf_model.vertices.size(), mi = leaf_model.indices.size();
+  for (size_t i = 0; i < nl; ++i)
+    TREESWAY_CHECK(size_t(lv.segment[i]) < sk.size(),
+                   "leaf " + std::to_string(i) + " on segment " + std::to_string(size_t(lv.segment[i])));
+  // Sized up front, its pages mapped in one call (core/prefault.h), so that each leaf's
+  // vertices and indices have fixed places and blocks of leaves can be baked on several
+  // threads at once, each writing its own range.
   Mesh m;
-  // Reserved and appended, not resized: one pass over the memory (a full crown's leaf mesh is
-  // tens of MB; value-initialising it first doubled the memory traffic).
-  m.vertices.reserve(nl * mv);
-  m.indices.reserve(nl * mi);
-  prefault(m.vertices);
-  prefault(m.indices);
-  if (leaf_of_vertex) {
-    leaf_of_vertex->clear();
-    leaf_of_vertex->reserve(nl * mv);
-    prefault(*leaf_of_vertex);
-  }
-  if (nl == 0 || mv == 0) {
-    for (size_t i = 0; i < nl; ++i) {  // a model of indices only: every leaf's copy of them
-      TREESWAY_CHECK(size_t(lv.segment[i]) < sk.size(),
-                     "leaf " + std::to_string(i) + " on segment " + std::to_string(size_t(lv.segment[i])));
-      for (size_t k = 0; k < mi; ++k) m.indices.push_back(static_cast<uint32_t>(i * mv) + leaf_model.indices[k]);
-    }
-    return m;
-  }
+  auto size_array = [](auto& v, size_t n) {
+    v.clear();
+    v.reserve(n);
+    prefault(v);
+    v.resize(n);
+  };
+  size_array(m.vertices, nl * mv);
+  size_array(m.indices, nl * mi);
+  if (leaf_of_vertex) size_array(*leaf_of_vertex, nl * mv);
   // A card's vertices share their normal: it is rotated once per run of equal model normals.
   std::vector<uint8_t> new_normal(mv);
   for (size_t k = 0; k < mv; ++k)
     new_normal[k] = k == 0 || leaf_model.vertices[k].normal != leaf_model.vertices[k - 1].normal;
-  // Leaves are baked a block at a time into buffers that stay in cache, then appended: the
-  // arithmetic runs on plain arrays (no capacity check per vertex) and the big arrays are
-  // written once, in long runs.
-  const size_t block = std::max<size_t>(1, 2048 / mv);
-  std::vector<MeshVertex> vbuf(block * mv);
-  std::vector<uint32_t> ibuf(block * mi);
-  for (size_t i0 = 0; i0 < nl; i0 += block) {
-    const size_t i1 = std::min(nl, i0 + block);
-    MeshVertex* out = vbuf.data();
-    uint32_t* ix = ibuf.data();
+  MeshVertex* const vertices = m.vertices.data();
+  uint32_t* const indices = m.indices.data();
+  uint32_t* const owner = leaf_of_vertex ? leaf_of_vertex->data() : nullptr;
+  const size_t t = std::max<size_t>(1, std::min<size_t>(size_t(resolve_threads(threads)), nl / 4096 + 1));
+  parallel_for(nl, int(t), [&](size_t i0, size_t i1) {
     for (size_t i = i0; i < i1; ++i) {
       const auto s = size_t(lv.segment[i]);
-      TREESWAY_CHECK(s < sk.size(), "leaf " + std::to_string(i) + " on segment " + std::to_string(s));
       // The paper's glTranslatef / glRotatef / glScalef on the one leaf model, in the rest pose.
       const Quat q = sk.rotation[s] * lv.rotation[i];
       const Vec3 origin = sk.base[s] + sk.rotation[s] * lv.position[i];
       const float size = lv.size[i];
       Vec3 normal(0.0f);
+      MeshVertex* out = vertices + i * mv;
       for (size_t k = 0; k < mv; ++k, ++out) {
         const MeshVertex& src = leaf_model.vertices[k];
         if (new_normal[k]) normal = glm::normalize(q * src.normal);
@@ -513,13 +505,12 @@ Mesh build_leaf_mesh(const Tree& tree, const Mesh& leaf_model, std::vector<uint3
         out->weight = 1.0f;
       }
       const auto base = static_cast<uint32_t>(i * mv);
-      for (size_t k = 0; k < mi; ++k) *ix++ = base + leaf_model.indices[k];
+      uint32_t* ix = indices + i * mi;
+      for (size_t k = 0; k < mi; ++k) ix[k] = base + leaf_model.indices[k];
+      if (owner)
+        for (size_t k = 0; k < mv; ++k) owner[i * mv + k] = static_cast<uint32_t>(i);
     }
-    m.vertices.insert(m.vertices.end(), vbuf.data(), out);
-    m.indices.insert(m.indices.end(), ibuf.data(), ix);
-    if (leaf_of_vertex)
-      for (size_t i = i0; i < i1; ++i) leaf_of_vertex->insert(leaf_of_vertex->end(), mv, static_cast<uint32_t>(i));
-  }
+  });
   return m;
 }
 

@@ -94,6 +94,8 @@ Mesh build_leaf_model(float aspect, bool crossed);
 
 /// All leaves baked into one mesh in the rest pose (for OBJ / glTF), each vertex skinned to
 /// its leaf's segment with weight 1. `leaf_of_vertex` (optional) receives the leaf index.
-Mesh build_leaf_mesh(const Tree& tree, const Mesh& leaf_model, std::vector<uint32_t>* leaf_of_vertex = nullptr);
+/// Built on up to `threads` threads (0: all hardware threads), the same bits at any count.
+Mesh build_leaf_mesh(const Tree& tree, const Mesh& leaf_model, std::vector<uint32_t>* leaf_of_vertex = nullptr,
+                     int threads = 0);
 
 }  // namespace treesway

@@ -97,6 +97,8 @@ void validate(const TreeParams& params);
 
 /// Grows the tree: deterministic IFS iteration into a skeleton, then leaves.
 /// Throws InputError when the tree would exceed limits.max_segments / max_leaves.
-Tree generate_tree(const TreeParams& params, uint64_t seed, const Limits& limits = {});
+/// The leaves are placed on up to `threads` threads (0: all hardware threads; 1: the calling
+/// thread only); the tree is the same bits at any thread count.
+Tree generate_tree(const TreeParams& params, uint64_t seed, const Limits& limits = {}, int threads = 0);
 
 }  // namespace treesway

@@ -177,8 +177,13 @@ struct ForestRig {
           return o;
         }()) {
     const auto& k = kinds();
-    for (const auto& kind : k)
-      renderer.add_species(kind.tree, build_bark_mesh(kind.tree.skeleton), build_leaf_model(kind.aspect, kind.crossed), kind.look);
+    // Each species with its LOD1 and LOD2 meshes, as `treesway render` gives a forest's
+    // templates (render::add_scene); without them full detail stands in down to the impostors.
+    for (const auto& kind : k) {
+      const Mesh bark = build_bark_mesh(kind.tree.skeleton), model = build_leaf_model(kind.aspect, kind.crossed);
+      const size_t id = renderer.add_species(kind.tree, bark, model, kind.look);
+      if (n > 1) render::add_species_levels(renderer, id, kind.tree, bark, model, kind.look);
+    }
     int side = 1;
     while (side * side < n) ++side;
     Pcg32 rng(42);

@@ -44,6 +44,17 @@ void add_scene(Renderer& renderer, const Scene& scene, const BarkMeshOptions& ba
   update_poses(renderer, scene);
 }
 
+void add_species_levels(Renderer& renderer, size_t species, const Tree& tree, const Mesh& bark, const Mesh& leaf_model,
+                        const SpeciesLook& look) {
+  const TreeLods lods = build_tree_lods(tree, bark, leaf_model);
+  for (int l = 1; l < kLodLevels; ++l) {
+    const LodLevel& L = lods.levels[static_cast<size_t>(l)];
+    const Image card = L.cards ? bake_card_texture(tree, lods, look) : Image{};
+    renderer.set_species_level(species, l == 1 ? DetailLevel::lod1 : DetailLevel::lod2, L.bark, L.leaves, L.leaf_model,
+                               lod_look(look, lods, l), L.cards ? &card : nullptr);
+  }
+}
+
 void update_poses(Renderer& renderer, const Scene& scene) {
   // No copy: render() reads the poses of the trees it draws, when it draws them.
   // An impostor reads the trunk alone: the solver's pose without the completion of the levels

@@ -20,3 +20,4 @@ endforeach()
 # must print the same (bench/tree_hash.cpp).
 add_executable(tree_hash tree_hash.cpp)
 target_link_libraries(tree_hash PRIVATE treesway)
+target_include_directories(tree_hash PRIVATE ${PROJECT_SOURCE_DIR}/testing)  # fnv1a.h

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "fnv1a.h"
 #include "treesway/tree/mesh.h"
 #include "treesway/tree/tree_params.h"
 
@@ -15,32 +16,19 @@ using namespace treesway;
 
 namespace {
 
-// FNV-1a, 64 bit, over raw bytes (the types hashed whole have no padding).
-struct Fnv1a {
-  uint64_t h = 14695981039346656037ull;
-  void add(const void* data, size_t n) {
-    const auto* p = static_cast<const unsigned char*>(data);
-    for (size_t i = 0; i < n; ++i) h = (h ^ p[i]) * 1099511628211ull;
-  }
-  template <class T>
-  void add(const std::vector<T>& v) {
-    const uint64_t n = v.size();
-    add(&n, sizeof n);
-    add(v.data(), v.size() * sizeof(T));
-  }
-};
+using hashtest::Fnv1a;
 
 static_assert(sizeof(Vec3) == 12 && sizeof(Quat) == 16 && sizeof(MeshVertex) == 40, "hashed as raw bytes");
 
 uint64_t skeleton_hash(const Skeleton& sk) {
   Fnv1a h;
-  h.add(sk.parent);
-  h.add(sk.branch);
-  h.add(sk.base);
-  h.add(sk.rotation);
-  h.add(sk.length);
-  h.add(sk.radius_base);
-  h.add(sk.radius_tip);
+  h.add_sized(sk.parent);
+  h.add_sized(sk.branch);
+  h.add_sized(sk.base);
+  h.add_sized(sk.rotation);
+  h.add_sized(sk.length);
+  h.add_sized(sk.radius_base);
+  h.add_sized(sk.radius_tip);
   for (const Branch& b : sk.branches) {  // field by field: Branch has padding
     h.add(&b.first_segment, sizeof b.first_segment);
     h.add(&b.segment_count, sizeof b.segment_count);
@@ -55,25 +43,25 @@ uint64_t skeleton_hash(const Skeleton& sk) {
 
 uint64_t leaves_hash(const Leaves& lv) {
   Fnv1a h;
-  h.add(lv.segment);
-  h.add(lv.position);
-  h.add(lv.rotation);
-  h.add(lv.size);
-  h.add(lv.tint);
-  h.add(lv.phase);
+  h.add_sized(lv.segment);
+  h.add_sized(lv.position);
+  h.add_sized(lv.rotation);
+  h.add_sized(lv.size);
+  h.add_sized(lv.tint);
+  h.add_sized(lv.phase);
   return h.h;
 }
 
 uint64_t mesh_hash(const Mesh& m) {
   Fnv1a h;
-  h.add(m.vertices);
-  h.add(m.indices);
+  h.add_sized(m.vertices);
+  h.add_sized(m.indices);
   return h.h;
 }
 
 uint64_t vector_hash(const std::vector<uint32_t>& v) {
   Fnv1a h;
-  h.add(v);
+  h.add_sized(v);
   return h.h;
 }
 

@@ -9,6 +9,7 @@
 #include <cstring>
 #include <string>
 
+#include "fnv1a.h"
 #include "sim/kernel_data.h"
 #include "treesway/sim/scene.h"
 #include "treesway/tree/tree_params.h"
@@ -17,18 +18,7 @@ using namespace treesway;
 
 namespace {
 
-// FNV-1a, 64 bit, over raw bytes.
-struct Fnv1a {
-  uint64_t h = 14695981039346656037ull;
-  void add(const void* data, size_t n) {
-    const auto* p = static_cast<const unsigned char*>(data);
-    for (size_t i = 0; i < n; ++i) h = (h ^ p[i]) * 1099511628211ull;
-  }
-  template <class T>
-  void add_vector(const std::vector<T>& v) {
-    add(v.data(), v.size() * sizeof(T));
-  }
-};
+using hashtest::Fnv1a;
 
 // A birch and a spruce side by side in gusty wind, leaves fluttering; 45 steps of 1/30 s.
 SceneDesc fixed_scene() {
@@ -55,9 +45,9 @@ uint64_t pose_hash(SwayIsa kernels, int threads) {
     if (k % 15 != 14) continue;
     for (size_t i = 0; i < scene.tree_count(); ++i) {
       const Pose& p = scene.pose(i);
-      h.add_vector(p.rotation);
-      h.add_vector(p.base);
-      h.add_vector(p.leaf_rotation);
+      h.add_elements(p.rotation);
+      h.add_elements(p.base);
+      h.add_elements(p.leaf_rotation);
     }
   }
   return h.h;

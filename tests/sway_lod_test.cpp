@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "fnv1a.h"
 #include "sim/kernel_data.h"
 #include "treesway/io/scene_file.h"
 #include "treesway/sim/measure.h"
@@ -60,10 +61,7 @@ std::vector<int> level_trace(int threads, SwayIsa isa, uint64_t* hash = nullptr)
   d.sim.kernels = isa;
   Scene s(d);
   std::vector<int> trace;
-  uint64_t h = 14695981039346656037ull;
-  auto add = [&](const void* p, size_t n) {
-    for (size_t i = 0; i < n; ++i) h = (h ^ static_cast<const unsigned char*>(p)[i]) * 1099511628211ull;
-  };
+  hashtest::Fnv1a h;
   for (int k = 0; k < 300; ++k) {
     s.set_viewpoint(eye_at(k));
     s.step(1.0 / 30.0, threads);
@@ -71,11 +69,11 @@ std::vector<int> level_trace(int threads, SwayIsa isa, uint64_t* hash = nullptr)
     if (k % 50 == 49)
       for (size_t i = 0; i < s.tree_count(); ++i) {
         const Pose& p = s.pose(i);
-        add(p.rotation.data(), p.rotation.size() * sizeof(Quat));
-        add(p.base.data(), p.base.size() * sizeof(Vec3));
+        h.add_elements(p.rotation);
+        h.add_elements(p.base);
       }
   }
-  if (hash) *hash = h;
+  if (hash) *hash = h.h;
   return trace;
 }
 

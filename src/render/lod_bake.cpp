@@ -70,22 +70,58 @@ Vec3 mean_color(const Image& img) {
   return Vec3(float(sum[0] / alpha), float(sum[1] / alpha), float(sum[2] / alpha));
 }
 
+/// The leaf model of the full leaves in `look` (aspect clamped as the renderer's species are).
+Mesh full_leaf_model(const SpeciesLook& look) {
+  return build_leaf_model(std::clamp(look.leaf_aspect, 0.01f, 4.0f), look.crossed_leaves);
+}
+
+/// One tree, species 0, in a renderer of its own `side` pixels square without a shadow map,
+/// for drawing its leaves alone (leaves_alone). The bark is one degenerate triangle, never
+/// drawn: it is there because each level of a species needs a bark buffer.
+class LeafView {
+ public:
+  LeafView(int side, const Tree& tree, const Mesh& leaf_model, const SpeciesLook& look, const Image* leaf_texture = nullptr)
+      : renderer_(options(side, leaf_texture)) {
+    renderer_.add_tree(renderer_.add_species(tree, bark_, leaf_model, look), Mat4(1.0f));
+  }
+  /// The species' `level` becomes `leaves` drawn with `leaf_model` in `look`, textured by
+  /// `leaf_texture`.
+  void set_level(DetailLevel level, const Leaves& leaves, const Mesh& leaf_model, const SpeciesLook& look,
+                 const Image& leaf_texture) {
+    renderer_.set_species_level(0, level, bark_, leaves, leaf_model, look, &leaf_texture);
+  }
+  Image draw(const Camera& cam, const DrawOptions& d) {
+    renderer_.render(cam, d);
+    return renderer_.read_pixels_rgba();
+  }
+
+ private:
+  static RendererOptions options(int side, const Image* leaf_texture) {
+    RendererOptions ro;
+    ro.width = ro.height = side;
+    ro.shadow_map_size = 0;
+    if (leaf_texture) ro.leaf_texture = *leaf_texture;
+    return ro;
+  }
+  static Mesh degenerate_bark() {
+    Mesh m;
+    m.vertices.assign(3, MeshVertex{Vec3(0.0f), Vec3(0.0f, 0.0f, 1.0f), Vec2(0.0f), 0u, 1.0f});
+    m.indices = {0, 1, 2};
+    return m;
+  }
+
+  Mesh bark_ = degenerate_bark();
+  Renderer renderer_;
+};
+
 /// `leaves` on the skeleton of `tree` drawn alone in the default light (no shadows, no haze
 /// to speak of) from two sides of the point `centre`, `extent` metres across; the mean colour.
 Vec3 draw_mean(const Skeleton& sk, const Leaves& leaves, const Mesh& model, const SpeciesLook& look, const Image* texture,
                Vec3 centre, float extent) {
-  RendererOptions ro;
-  ro.width = ro.height = 96;
-  ro.shadow_map_size = 0;
-  if (texture) ro.leaf_texture = *texture;
-  Renderer r(ro);
   Tree t;
   t.skeleton = sk;
   t.leaves = leaves;
-  Mesh bark;  // not drawn; one degenerate triangle so that the species has a bark buffer
-  bark.vertices.assign(3, MeshVertex{Vec3(0.0f), Vec3(0.0f, 0.0f, 1.0f), Vec2(0.0f), 0u, 1.0f});
-  bark.indices = {0, 1, 2};
-  r.add_tree(r.add_species(t, bark, model, look), Mat4(1.0f));
+  LeafView view(96, t, model, look, texture);
   const DrawOptions d = leaves_alone();
   Vec3 sum(0.0f);
   const Vec3 dirs[2] = {glm::normalize(Vec3(0.0f, -1.0f, 0.35f)), glm::normalize(Vec3(1.0f, 0.0f, 0.35f))};
@@ -96,10 +132,20 @@ Vec3 draw_mean(const Skeleton& sk, const Leaves& leaves, const Mesh& model, cons
     cam.fov_deg = float(degrees(2.0 * std::atan(0.25)));
     cam.near_m = 0.5f * extent;
     cam.far_m = 6.0f * extent;
-    r.render(cam, d);
-    sum += mean_color(r.read_pixels_rgba());
+    sum += mean_color(view.draw(cam, d));
   }
   return 0.5f * sum;
+}
+
+/// The colour of `img` scaled per channel by want / got, within 0.5 .. 2; a channel that is
+/// 1 or less (of 255) in either is left as it is (too dark to measure a ratio).
+void scale_color(Image& img, Vec3 want, Vec3 got) {
+  Vec3 gain(1.0f);
+  for (int c = 0; c < 3; ++c)
+    if (got[c] > 1.0f && want[c] > 1.0f) gain[c] = std::clamp(want[c] / got[c], 0.5f, 2.0f);
+  for (size_t i = 0; i + 3 < img.pixels.size(); i += 4)
+    for (int c = 0; c < 3; ++c)
+      img.pixels[i + size_t(c)] = uint8_t(std::min(255, int(std::lround(float(img.pixels[i + size_t(c)]) * gain[c]))));
 }
 
 /// The texture's outline grown by `r` texels: alpha = the largest within a disc of radius r.
@@ -171,17 +217,11 @@ class SwitchView {
     side_ = std::clamp(int(std::lround(1.3f * px / 4.0f)) * 4, 16, 1024);
     t_ = std::tan(0.5f * float(radians(double(o.fov_deg))));
     dist_ = h_ * float(o.screen_height_px) / (2.0f * t_ * px);
-    RendererOptions ro;
-    ro.width = ro.height = side_;
-    ro.shadow_map_size = 0;
-    renderer_.emplace(ro);
-    bark_.vertices.assign(3, MeshVertex{Vec3(0.0f), Vec3(0.0f, 0.0f, 1.0f), Vec2(0.0f), 0u, 1.0f});
-    bark_.indices = {0, 1, 2};  // not drawn; one degenerate triangle so that each level has a bark buffer
-    renderer_->add_tree(renderer_->add_species(tree, bark_, full_model, look), Mat4(1.0f));
+    view_.emplace(side_, tree, full_model, look);
   }
   /// Level 2 becomes `cards` drawn with `model` in `look`, textured by `texture`.
   void set_cards(const Leaves& cards, const Mesh& model, const SpeciesLook& look, const Image& texture) {
-    renderer_->set_species_level(0, DetailLevel::lod2, bark_, cards, model, look, &texture);
+    view_->set_level(DetailLevel::lod2, cards, model, look, texture);
   }
   /// Both views at `level` (full or lod2).
   std::array<Image, 2> draw(DetailLevel level) {
@@ -199,16 +239,14 @@ class SwitchView {
       cam.eye = cam.target + dirs[k] * dist_;
       cam.near_m = std::max(0.05f, dist_ - 2.0f * h_);
       cam.far_m = dist_ + 2.0f * h_;
-      renderer_->render(cam, d);
-      out[size_t(k)] = renderer_->read_pixels_rgba();
+      out[size_t(k)] = view_->draw(cam, d);
     }
     return out;
   }
 
  private:
   const TreeLods& lods_;
-  std::optional<Renderer> renderer_;
-  Mesh bark_;
+  std::optional<LeafView> view_;  // made once the side is known
   float h_ = 0.0f, t_ = 0.0f, dist_ = 0.0f;
   int side_ = 16;
 };
@@ -282,7 +320,7 @@ Image bake_card_texture(const Tree& tree, const TreeLods& lods, const SpeciesLoo
   li.translucency = 0.0f;
   li.fog_distance_m = 1e7f;
   const Mesh bark = build_bark_mesh(bake.skeleton);
-  const Mesh model = build_leaf_model(std::clamp(look.leaf_aspect, 0.01f, 4.0f), look.crossed_leaves);
+  const Mesh model = full_leaf_model(look);
   const size_t species = r.add_species(bake, bark, model, look);
   r.add_tree(species, Mat4(1.0f));
   // A near-orthographic view: 1 degree, from far enough that the card's height fills it.
@@ -331,15 +369,9 @@ Image bake_card_texture(const Tree& tree, const TreeLods& lods, const SpeciesLoo
   card_look.crossed_leaves = true;
   const double card_area = 2.0 * double(card.size[0]) * double(card.size[0]) * double(L.card_aspect);
   card_look.leaf_aspect = std::clamp(float(double(L.card_aspect) * member_area / std::max(card_area, 1e-12)), 0.01f, 4.0f);
-  const Vec3 want = draw_mean(sk, members, build_leaf_model(std::clamp(look.leaf_aspect, 0.01f, 4.0f), look.crossed_leaves),
-                              look, nullptr, centre, extent);
+  const Vec3 want = draw_mean(sk, members, full_leaf_model(look), look, nullptr, centre, extent);
   const Vec3 got = draw_mean(sk, card, L.leaf_model, card_look, &img, centre, extent);
-  Vec3 gain(1.0f);
-  for (int c = 0; c < 3; ++c)
-    if (got[c] > 1.0f && want[c] > 1.0f) gain[c] = std::clamp(want[c] / got[c], 0.5f, 2.0f);
-  for (size_t i = 0; i + 3 < img.pixels.size(); i += 4)
-    for (int c = 0; c < 3; ++c)
-      img.pixels[i + size_t(c)] = uint8_t(std::min(255, int(std::lround(float(img.pixels[i + size_t(c)]) * gain[c]))));
+  scale_color(img, want, got);
   if (options.fit_steps == 0) return img;
 
   // Fitted to the whole tree where level 2 takes over: one template on every card leaves
@@ -351,7 +383,7 @@ Image bake_card_texture(const Tree& tree, const TreeLods& lods, const SpeciesLoo
   // that costs more than 5 % over the least difference of all steps (oak and birch: more
   // outline there adds more error than the gaps it fills), then that one. Its colour is then
   // scaled per channel so that the cards' mean under their pixels is the leaves'.
-  SwitchView view(tree, lods, build_leaf_model(std::clamp(look.leaf_aspect, 0.01f, 4.0f), look.crossed_leaves), look);
+  SwitchView view(tree, lods, full_leaf_model(look), look);
   const std::array<Image, 2> full = view.draw(DetailLevel::full);
   const Cover want_front = cover(full[0]), want_side = cover(full[1]);
   const double want_px = double(want_front.pixels + want_side.pixels);
@@ -378,14 +410,8 @@ Image bake_card_texture(const Tree& tree, const TreeLods& lods, const SpeciesLoo
   }
   const Trial& pick = within.step >= 0 && within.diff <= 1.05 * any.diff ? within : any;
   Image best = grow_alpha(img, pick.step * unit);
-  const Vec3 best_color = pick.color;
   const Vec3 want_color = (want_front.color * float(want_front.pixels) + want_side.color * float(want_side.pixels)) / float(want_px);
-  Vec3 fit(1.0f);
-  for (int c = 0; c < 3; ++c)
-    if (best_color[c] > 1.0f && want_color[c] > 1.0f) fit[c] = std::clamp(want_color[c] / best_color[c], 0.5f, 2.0f);
-  for (size_t i = 0; i + 3 < best.pixels.size(); i += 4)
-    for (int c = 0; c < 3; ++c)
-      best.pixels[i + size_t(c)] = uint8_t(std::min(255, int(std::lround(float(best.pixels[i + size_t(c)]) * fit[c]))));
+  scale_color(best, want_color, pick.color);
   return best;
 }
 

@@ -120,6 +120,17 @@ GltfExportOptions small_options() {
   return o;
 }
 
+// Parses the file at `path` with tinygltf: a .glb as binary, anything else as JSON.
+tinygltf::Model load_gltf(const fs::path& path) {
+  tinygltf::Model model;
+  tinygltf::TinyGLTF loader;
+  std::string err, warn;
+  const bool ok = path.extension() == ".glb" ? loader.LoadBinaryFromFile(&model, &err, &warn, path.string())
+                                             : loader.LoadASCIIFromFile(&model, &err, &warn, path.string());
+  EXPECT_TRUE(ok) << err << warn;
+  return model;
+}
+
 // Writes `tree` with poses make_pose(t_k) (t = clip time) and loads it back.
 tinygltf::Model write_and_load(const Tree& tree, const GltfExportOptions& o, const fs::path& path,
                                GltfExportStats* stats = nullptr, double time_offset = 0.0) {
@@ -139,13 +150,7 @@ tinygltf::Model write_and_load(const Tree& tree, const GltfExportOptions& o, con
   }
   const GltfExportStats s = w.write(path);
   if (stats) *stats = s;
-  tinygltf::Model model;
-  tinygltf::TinyGLTF loader;
-  std::string err, warn;
-  const bool ok = path.extension() == ".glb" ? loader.LoadBinaryFromFile(&model, &err, &warn, path.string())
-                                             : loader.LoadASCIIFromFile(&model, &err, &warn, path.string());
-  EXPECT_TRUE(ok) << err << warn;
-  return model;
+  return load_gltf(path);
 }
 
 template <class T>
@@ -525,12 +530,18 @@ TEST(GltfExport, BadInputIsRejected) {
 // ---- export_scene_gltf: the real simulation behind the writer ----
 
 namespace {
-tinygltf::Model load_glb(const fs::path& path) {
-  tinygltf::Model model;
-  tinygltf::TinyGLTF loader;
-  std::string err, warn;
-  EXPECT_TRUE(loader.LoadBinaryFromFile(&model, &err, &warn, path.string())) << err << warn;
-  return model;
+// Three birches: the preset's at the origin, the same tree (species and seed) at `second`,
+// seed 2 at `third`.
+SceneDesc three_birches(Vec3 second, Vec3 third) {
+  SceneDesc desc = scene_from_preset("birch", 1);
+  SceneTreeDesc b = desc.trees[0];
+  b.position = second;
+  SceneTreeDesc c = desc.trees[0];
+  c.seed = 2;
+  c.position = third;
+  desc.trees.push_back(b);
+  desc.trees.push_back(c);
+  return desc;
 }
 }  // namespace
 
@@ -546,7 +557,7 @@ TEST(GltfSceneExport, LoopSeamWithTheSimulation) {
   const GltfExportStats s = export_scene_gltf(desc, path, o);
   EXPECT_GT(s.loop_residual_deg, 0.0);
   EXPECT_LT(s.loop_residual_deg, 90.0);
-  const tinygltf::Model m = load_glb(path);
+  const tinygltf::Model m = load_gltf(path);
   const auto& anim = m.animations[0];
   double moved = 0.0;
   for (const auto& ch : anim.channels) {
@@ -575,15 +586,8 @@ TEST(GltfSceneExport, LoopSeamWithTheSimulation) {
 }
 
 TEST(GltfSceneExport, ForestIsOneFileWithANodePerTree) {
-  SceneDesc desc = scene_from_preset("birch", 1);
-  SceneTreeDesc second = desc.trees[0];
-  second.position = Vec3(6.0f, 0.0f, 0.0f);
-  second.yaw_deg = 90.0f;
-  SceneTreeDesc third = desc.trees[0];
-  third.seed = 2;
-  third.position = Vec3(0.0f, 8.0f, 0.0f);
-  desc.trees.push_back(second);
-  desc.trees.push_back(third);
+  SceneDesc desc = three_birches(Vec3(6.0f, 0.0f, 0.0f), Vec3(0.0f, 8.0f, 0.0f));
+  desc.trees[1].yaw_deg = 90.0f;
   GltfExportOptions o;
   o.duration_s = 0.2;
   o.fps = 10.0;
@@ -591,7 +595,7 @@ TEST(GltfSceneExport, ForestIsOneFileWithANodePerTree) {
   const fs::path path = temp_dir() / "forest.glb";
   const GltfExportStats s = export_scene_gltf(desc, path, o);
   EXPECT_EQ(s.trees, 3u);
-  const tinygltf::Model m = load_glb(path);
+  const tinygltf::Model m = load_gltf(path);
   EXPECT_EQ(m.skins.size(), 3u);
   for (const auto& skin : m.skins) EXPECT_LE(skin.joints.size(), 300u);
   EXPECT_EQ(m.meshes.size(), 2u);     // trees 0 and 1 share species and seed, hence the mesh
@@ -611,14 +615,7 @@ TEST(GltfSceneExport, ForestIsOneFileWithANodePerTree) {
 // The estimate made before simulating is near what the export writes, and an export over
 // either limit is refused before anything is simulated or written, naming the flag.
 TEST(GltfSceneExport, EstimateIsCloseAndLimitsRefuseBeforeWriting) {
-  SceneDesc desc = scene_from_preset("birch", 1);
-  SceneTreeDesc second = desc.trees[0];
-  second.position = Vec3(6.0f, 0.0f, 0.0f);
-  SceneTreeDesc third = desc.trees[0];
-  third.seed = 2;
-  third.position = Vec3(0.0f, 8.0f, 0.0f);
-  desc.trees.push_back(second);
-  desc.trees.push_back(third);
+  const SceneDesc desc = three_birches(Vec3(6.0f, 0.0f, 0.0f), Vec3(0.0f, 8.0f, 0.0f));
   GltfExportOptions o;
   o.duration_s = 0.2;
   o.fps = 10.0;
@@ -718,14 +715,7 @@ TEST(GltfExport, JointBudgetSharedByNeed) {
 // strips zeros before digits, and "seg102" would become "seg12"); a looping clip named
 // "sway-loop" (importers loop such clips); the clip's frame range in the scene's extras.
 TEST(GltfSceneExport, DefaultsFitTheCheckedClients) {
-  SceneDesc desc = scene_from_preset("birch", 1);
-  SceneTreeDesc second = desc.trees[0];
-  second.position = Vec3(8.0f, 0.0f, 0.0f);
-  SceneTreeDesc third = desc.trees[0];
-  third.seed = 2;
-  third.position = Vec3(0.0f, 9.0f, 0.0f);
-  desc.trees.push_back(second);
-  desc.trees.push_back(third);
+  const SceneDesc desc = three_birches(Vec3(8.0f, 0.0f, 0.0f), Vec3(0.0f, 9.0f, 0.0f));
   GltfExportOptions o;
   o.duration_s = 0.2;
   o.fps = 10.0;
@@ -736,7 +726,7 @@ TEST(GltfSceneExport, DefaultsFitTheCheckedClients) {
   const GltfExportStats s = export_scene_gltf(desc, path, o);
   EXPECT_LE(s.joints, 1024u);
   EXPECT_GT(s.joints, 1000u);  // the budget is used, not wasted
-  const tinygltf::Model m = load_glb(path);
+  const tinygltf::Model m = load_gltf(path);
   ASSERT_EQ(m.skins.size(), 3u);
   EXPECT_EQ(m.skins[0].joints.size(), m.skins[1].joints.size());  // same tree, same cap, shared mesh
   EXPECT_EQ(m.meshes.size(), 2u);
@@ -795,7 +785,7 @@ TEST(GltfExport, LevelsOfDetailShareTheSkinAndMoveLikeTheFullMesh) {
   const GltfExportStats s = w.write(path);
   EXPECT_EQ(s.lod_triangles[0], lods.levels[1].triangles());
   EXPECT_EQ(s.lod_triangles[1], lods.levels[2].triangles());
-  const tinygltf::Model m = load_glb(path);
+  const tinygltf::Model m = load_gltf(path);
   EXPECT_NE(std::find(m.extensionsUsed.begin(), m.extensionsUsed.end(), "MSFT_lod"), m.extensionsUsed.end());
   // The full mesh node (in the scene) lists the two levels, which are not in the scene.
   int full = -1;
@@ -881,7 +871,7 @@ TEST(GltfSceneExport, InstancesGetTheirOwnKeysUnlessSharedClips) {
   const fs::path own_path = temp_dir() / "own.glb", shared_path = temp_dir() / "shared_clips.glb";
   const GltfExportStats own_stats = export_scene_gltf(desc, own_path, o);
   EXPECT_EQ(own_stats.shared_key_sets, 0u);
-  const tinygltf::Model own = load_glb(own_path);
+  const tinygltf::Model own = load_gltf(own_path);
   const auto a = keys(own, 0), b = keys(own, 1);
   ASSERT_EQ(a.size(), 40u);
   ASSERT_EQ(a.size(), b.size());
@@ -895,7 +885,7 @@ TEST(GltfSceneExport, InstancesGetTheirOwnKeysUnlessSharedClips) {
   o.shared_clips = true;
   const GltfExportStats shared_stats = export_scene_gltf(desc, shared_path, o);
   EXPECT_EQ(shared_stats.shared_key_sets, 1u);
-  const tinygltf::Model sh = load_glb(shared_path);
+  const tinygltf::Model sh = load_gltf(shared_path);
   const auto c = keys(sh, 0), d = keys(sh, 1);
   ASSERT_EQ(c.size(), d.size());
   for (size_t j = 0; j < c.size(); ++j) EXPECT_EQ(c[j].first, d[j].first);  // one set of keys for both

@@ -185,16 +185,31 @@ Image side_by_side(const Image& a, const Image& b) {
 constexpr double kMaxMeanDifference[2] = {0.09, 0.105};
 constexpr double kCoverage[2][2] = {{0.9, 1.15}, {0.7, 1.15}};
 
-}  // namespace
+/// `cam` moved sideways (+x) by half a pixel of a `side`-pixel square at its target: the
+/// measure's floor is the full tree against itself seen so.
+render::Camera half_a_pixel_over(const render::Camera& cam, int side) {
+  render::Camera moved = cam;
+  const float shift = 0.5f * glm::length(cam.eye - cam.target) * 2.0f * std::tan(0.5f * float(radians(double(cam.fov_deg)))) / float(side);
+  moved.eye.x += shift;
+  moved.target.x += shift;
+  return moved;
+}
 
-class LodQuality : public ::testing::TestWithParam<const char*> {
+/// A quality test per preset (the parameter): the shared context made current; under the
+/// sanitizers (ten times slower) birch alone.
+class PresetQuality : public ::testing::TestWithParam<const char*> {
  protected:
-  void SetUp() override { context().make_current(); }
+  void SetUp() override {
+    context().make_current();
+    if (std::getenv("TREESWAY_SANITIZED") && std::string(GetParam()) != "birch") GTEST_SKIP() << "sanitizer build: birch only";
+  }
 };
 
+}  // namespace
+
+class LodQuality : public PresetQuality {};
+
 TEST_P(LodQuality, EachLevelAtItsSwitchingDistance) {
-  // Under the sanitizers (ten times slower) one species is enough.
-  if (std::getenv("TREESWAY_SANITIZED") && std::string(GetParam()) != "birch") GTEST_SKIP() << "sanitizer build: birch only";
   const Species s = make(GetParam());
   save(s.cards, std::string(GetParam()) + "_cards.png");
   for (int level = 1; level < kLodLevels; ++level) {
@@ -219,11 +234,7 @@ TEST_P(LodQuality, EachLevelAtItsSwitchingDistance) {
     for (float px : {280.0f, 120.0f}) {
       int side = 0;
       const render::Camera cam = view(s, px, side);
-      render::Camera moved = cam;
-      const float shift = 0.5f * glm::length(cam.eye - cam.target) * 2.0f * std::tan(0.5f * float(radians(double(cam.fov_deg)))) / float(side);
-      moved.eye.x += shift;
-      moved.target.x += shift;
-      const Difference d = compare(draw(s, 0, cam, side), draw(s, 0, moved, side));
+      const Difference d = compare(draw(s, 0, cam, side), draw(s, 0, half_a_pixel_over(cam, side), side));
       std::printf("floor %-7s at %4.0f px: full vs full half a pixel over: mean difference %.4f, coverage %.3f\n", GetParam(),
                   double(px), d.mean, d.coverage);
     }
@@ -269,13 +280,9 @@ constexpr int kBlock = 6;
 
 }  // namespace
 
-class ImpostorQuality : public ::testing::TestWithParam<const char*> {
- protected:
-  void SetUp() override { context().make_current(); }
-};
+class ImpostorQuality : public PresetQuality {};
 
 TEST_P(ImpostorQuality, AtItsSwitchingDistanceFromSeveralViews) {
-  if (std::getenv("TREESWAY_SANITIZED") && std::string(GetParam()) != "birch") GTEST_SKIP() << "sanitizer build: birch only";
   const Species s = make(GetParam(), false);
   int side = 0;
   view(s, kImpostorPx, side);
@@ -317,11 +324,7 @@ TEST_P(ImpostorQuality, AtItsSwitchingDistanceFromSeveralViews) {
     {
       // The floor at the switching height: the full tree against itself half a pixel over.
       const render::Camera cam = view(s, kImpostorPx, side);
-      render::Camera moved = cam;
-      const float shift = 0.5f * glm::length(cam.eye - cam.target) * 2.0f * std::tan(0.5f * float(radians(double(cam.fov_deg)))) / float(side);
-      moved.eye.x += shift;
-      moved.target.x += shift;
-      const Difference d = compare(fi.draw_at(cam, 0), fi.draw_at(moved, 0));
+      const Difference d = compare(fi.draw_at(cam, 0), fi.draw_at(half_a_pixel_over(cam, side), 0));
       std::printf("floor %-7s at %4.0f px: full vs full half a pixel over: mean difference %.4f, coverage %.3f\n", GetParam(),
                   double(kImpostorPx), d.mean, d.coverage);
     }

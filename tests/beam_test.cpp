@@ -344,9 +344,11 @@ TEST_P(BeamKernels, AgreeWithPortableWhenALevelIsSplitOverThreads) {
   expect_agree(tree, 40);
 }
 
+// The name generator's parameter is not called `info`: the macro's own function has one of that
+// name, and -Wshadow warns.
 INSTANTIATE_TEST_SUITE_P(Levels, BeamKernels,
                          ::testing::Values(SimdLevel::Portable, SimdLevel::Avx2, SimdLevel::Avx512),
-                         [](const auto& info) { return std::string(simd_level_name(info.param)); });
+                         [](const auto& p) { return std::string(simd_level_name(p.param)); });
 
 // A request above what the machine has is lowered to it, never to a kernel it cannot run.
 TEST(BeamKernels, RequestIsLoweredToWhatTheMachineHas) {

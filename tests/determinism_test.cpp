@@ -72,7 +72,9 @@ TEST_P(Determinism, PosesMatchThePinnedHashAtOneAndTwoThreads) {
   }
 }
 
+// The name generator's parameter is not called `info`: the macro's own function has one of that
+// name, and -Wshadow warns.
 INSTANTIATE_TEST_SUITE_P(Kernels, Determinism, ::testing::Values(SwayIsa::portable, SwayIsa::avx2, SwayIsa::avx512),
-                         [](const auto& info) { return std::string(sway_isa_name(info.param)); });
+                         [](const auto& p) { return std::string(sway_isa_name(p.param)); });
 
 }  // namespace

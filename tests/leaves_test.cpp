@@ -251,8 +251,10 @@ TEST_P(LeafKernels, AgreeWithPortableAtAnySplitBitForBit) {
   }
 }
 
+// The name generator's parameter is not called `info`: the macro's own function has one of that
+// name, and -Wshadow warns.
 INSTANTIATE_TEST_SUITE_P(Levels, LeafKernels,
                          ::testing::Values(SimdLevel::Portable, SimdLevel::Avx2, SimdLevel::Avx512),
-                         [](const auto& info) { return std::string(simd_level_name(info.param)); });
+                         [](const auto& p) { return std::string(simd_level_name(p.param)); });
 
 }  // namespace

@@ -179,7 +179,9 @@ TEST(BarkMesh, RadiusContinuousThroughTakeOversAndForks) {
         for (size_t j = 0; j + 1 < rs.size(); ++j)
           EXPECT_LE(rs[j + 1].radius, rs[j].radius * (1.0f + 1e-5f)) << name << " branch " << b << " ring " << j;
       }
-      if (std::string(name) == "oak") EXPECT_GT(takeovers, 100u) << "sympodial: a take-over at every shoot's tip";
+      if (std::string(name) == "oak") {  // braced: EXPECT_* is an if-else of its own
+        EXPECT_GT(takeovers, 100u) << "sympodial: a take-over at every shoot's tip";
+      }
       if (std::string(name) == "maple") {
         EXPECT_GT(takeovers, 20u);
         EXPECT_GT(forks, 20u) << "dichotomous: the second arm of every fork";

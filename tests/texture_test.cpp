@@ -110,9 +110,9 @@ TEST(Textures, BirchBarkIsWhiteWithDarkLenticels) {
     light += g > 170;
   }
   const double n = static_cast<double>(t.albedo.pixels.size() / 3);
-  EXPECT_GT(light / n, 0.6);
-  EXPECT_GT(dark / n, 0.02);
-  EXPECT_LT(dark / n, 0.25);
+  EXPECT_GT(double(light) / n, 0.6);
+  EXPECT_GT(double(dark) / n, 0.02);
+  EXPECT_LT(double(dark) / n, 0.25);
 }
 
 TEST(Textures, BadSizesAreInputErrors) {

@@ -125,8 +125,11 @@ std::string wind_params_markdown(WindSection section) {
     std::string def, allowed;
     if (auto m = std::get_if<double WindParams::*>(&r.member)) {
       def = short_number(d.**m);
-      allowed = r.open_lo ? "(" + short_number(r.lo) + ", " + short_number(r.hi) + "]"
-                          : short_number(r.lo) + " .. " + short_number(r.hi);
+      // The numbers are named strings, not temporaries: GCC 12 at -O3 warns -Wrestrict, falsely,
+      // on "(" + <temporary std::string> (inlined, it inserts at the temporary's front; GCC
+      // bug 105329), as a minimal copy of the old line did.
+      const std::string lo = short_number(r.lo), hi = short_number(r.hi);
+      allowed = r.open_lo ? "(" + lo + ", " + hi + "]" : lo + " .. " + hi;
     } else if (auto i = std::get_if<int WindParams::*>(&r.member)) {
       def = std::to_string(d.**i);
       allowed = short_number(r.lo) + " .. " + short_number(r.hi);

@@ -185,6 +185,20 @@ static void draw_shape(const MapGroup& g, float u, Pcg32& rng, MapInstance& c) {
   c.radius_scale = std::max(1e-4f, rs + g.radius_variation * rng.symmetric());
 }
 
+// Apical map `m` (sympodial: one, dichotomous: a fork's two, 180 degrees apart): azimuth,
+// angle, length and radius scale with their random variation, drawn in this fixed order.
+// Shared by sample_children and sample_map, as draw_shape is.
+static MapInstance draw_apex(const ApexParams& a, int m, Pcg32& rng) {
+  constexpr float kDeg = kPiF / 180.0f;
+  MapInstance c;
+  c.attach = 1.0f;
+  c.azimuth_rad = (a.divergence_deg + a.divergence_variation_deg * rng.symmetric() + 180.0f * float(m)) * kDeg;
+  c.angle_rad = std::clamp(a.angle_deg + a.angle_variation_deg * rng.symmetric(), 0.0f, 180.0f) * kDeg;
+  c.length_scale = std::max(1e-4f, a.length_scale + a.length_variation * rng.symmetric());
+  c.radius_scale = std::max(1e-4f, a.radius_scale + a.radius_variation * rng.symmetric());
+  return c;
+}
+
 void sample_children(const IfsParams& p, int level, Pcg32& rng, std::vector<MapInstance>& out) {
   out.clear();
   if (level >= p.depth) return;
@@ -208,16 +222,7 @@ void sample_children(const IfsParams& p, int level, Pcg32& rng, std::vector<MapI
     }
   }
   const int apical = apical_maps(p.pattern);
-  const ApexParams& a = p.apex;
-  for (int m = 0; m < apical; ++m) {
-    MapInstance c;
-    c.attach = 1.0f;
-    c.azimuth_rad = (a.divergence_deg + a.divergence_variation_deg * rng.symmetric() + 180.0f * float(m)) * kDeg;
-    c.angle_rad = std::clamp(a.angle_deg + a.angle_variation_deg * rng.symmetric(), 0.0f, 180.0f) * kDeg;
-    c.length_scale = std::max(1e-4f, a.length_scale + a.length_variation * rng.symmetric());
-    c.radius_scale = std::max(1e-4f, a.radius_scale + a.radius_variation * rng.symmetric());
-    out.push_back(c);
-  }
+  for (int m = 0; m < apical; ++m) out.push_back(draw_apex(p.apex, m, rng));
 }
 
 MapInstance sample_map(const IfsParams& p, int level, int index, float azimuth0, Pcg32& rng) {
@@ -241,14 +246,7 @@ MapInstance sample_map(const IfsParams& p, int level, int index, float azimuth0,
     draw_shape(g, u, rng, c);
     return c;
   }
-  const ApexParams& a = p.apex;
-  MapInstance c;
-  c.attach = 1.0f;
-  c.azimuth_rad = (a.divergence_deg + a.divergence_variation_deg * rng.symmetric() + 180.0f * float(index)) * kDeg;
-  c.angle_rad = std::clamp(a.angle_deg + a.angle_variation_deg * rng.symmetric(), 0.0f, 180.0f) * kDeg;
-  c.length_scale = std::max(1e-4f, a.length_scale + a.length_variation * rng.symmetric());
-  c.radius_scale = std::max(1e-4f, a.radius_scale + a.radius_variation * rng.symmetric());
-  return c;
+  return draw_apex(p.apex, index, rng);
 }
 
 }  // namespace treesway::ifs

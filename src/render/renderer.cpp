@@ -61,14 +61,14 @@ Renderer::Renderer(const RendererOptions& options) : impl_(std::make_unique<Impl
   glGetIntegerv(GL_MAX_SAMPLES, &max_samples);
   m.samples = std::clamp(options.msaa_samples, 1, std::max(1, static_cast<int>(max_samples)));
 
-  m.bark = ShaderProgram(glsl::kBarkVertex, glsl::kBarkFragment, "bark");
-  m.leaf = ShaderProgram(glsl::kLeafVertex, glsl::kLeafFragment, "leaf");
+  m.bark = ShaderProgram(glsl::kBarkVertex, std::string(glsl::kBakeTargets) + glsl::kBarkFragment, "bark");
+  m.leaf = ShaderProgram(glsl::kLeafVertex, std::string(glsl::kBakeTargets) + glsl::kAlphaTest + glsl::kLeafFragment, "leaf");
   m.bark_depth = ShaderProgram(glsl::kBarkVertex, glsl::kDepthFragment, "bark depth");
   m.leaf_depth = ShaderProgram(glsl::kLeafVertex, glsl::kLeafDepthFragment, "leaf depth");
   m.ground = ShaderProgram(glsl::kGroundVertex, glsl::kGroundFragment, "ground");
   m.sky = ShaderProgram(glsl::kSkyVertex, glsl::kSkyFragment, "sky");
   m.lines = ShaderProgram(glsl::kLineVertex, glsl::kLineFragment, "lines");
-  m.impostor = ShaderProgram(glsl::kImpostorVertex, std::string(glsl::kImpostorSample) + glsl::kImpostorFragment, "impostor");
+  m.impostor = ShaderProgram(glsl::kImpostorVertex, std::string(glsl::kImpostorSample) + glsl::kAlphaTest + glsl::kImpostorFragment, "impostor");
   m.impostor_depth = ShaderProgram(glsl::kImpostorVertex, std::string(glsl::kImpostorSample) + glsl::kImpostorDepthFragment, "impostor depth");
   require_range(options.impostor_views, 4, 16, "impostor views", {}, "views");
   require_range(options.impostor_size, 32, 2048, "impostor size", {}, "pixels");

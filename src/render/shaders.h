@@ -116,6 +116,48 @@ void main() {
 }
 )";
 
+// Leaf and impostor fragment shaders: the cut-out test of a card's outline alpha `a`.
+// Discards what lies outside; returns the alpha to write, 1 or, with alpha-to-coverage, the
+// sharpened ramp (unclamped: the caller clamps it).
+inline constexpr const char* kAlphaTest = R"(
+uniform int u_alpha_to_coverage;
+float alpha_test(float a) {
+  if (u_alpha_to_coverage == 1) {
+    // Alpha test made antialiased (Golus 2017, "Anti-aliased Alpha Test"): sharpen alpha to a
+    // one-pixel ramp around 0.5 and let alpha-to-coverage turn it into MSAA sample coverage.
+    a = (a - 0.5) / max(fwidth(a), 1e-4) + 0.5;
+    if (a <= 0.0) discard;
+  } else {
+    if (a < 0.5) discard;
+    a = 1.0;
+  }
+  return a;
+}
+)";
+
+// Bark and leaf fragment shaders: their colour targets, and what the impostor bake
+// (impostor_bake.cpp) has them write instead of the lit colour. Both write the bake's targets
+// here, alike but for `leafness` (bark 0, leaves 1), which the impostor reads back.
+inline constexpr const char* kBakeTargets = R"(
+uniform int u_mode;  // 0 lit; impostor bake: 1 albedo, 2 normal (tree frame) + sky, 3 depth + leafness, 4 all three
+layout(location = 0) out vec4 o_color;
+layout(location = 1) out vec4 o_normal;  // u_mode 4: what mode 2 writes, to a second target
+layout(location = 2) out vec4 o_depth;   // u_mode 4: what mode 3 writes, to a third
+// Writes what u_mode > 0 asks for and returns true; false at u_mode 0 (the caller lights).
+bool bake_output(vec3 albedo, vec3 n, float sky, float leafness) {
+  if (u_mode == 1) { o_color = vec4(albedo, 1.0); return true; }
+  if (u_mode == 2) { o_color = vec4(n * 0.5 + 0.5, sky); return true; }
+  if (u_mode == 3) { o_color = vec4(gl_FragCoord.z, leafness, 0.0, 1.0); return true; }
+  if (u_mode == 4) {
+    o_color = vec4(albedo, 1.0);
+    o_normal = vec4(n * 0.5 + 0.5, sky);
+    o_depth = vec4(gl_FragCoord.z, leafness, 0.0, 1.0);
+    return true;
+  }
+  return false;
+}
+)";
+
 inline constexpr const char* kBarkFragment = R"(
 in vec3 v_world;
 in vec3 v_normal;
@@ -131,10 +173,6 @@ uniform sampler2D u_bark_base_normal;
 uniform float u_base_height;      // > 0: blend the base textures in below this height (m)
 uniform float u_specular;
 uniform int u_flat;
-uniform int u_mode;  // 0 lit; impostor bake: 1 albedo, 2 normal (tree frame) + sky, 3 depth + leafness, 4 all three
-layout(location = 0) out vec4 o_color;
-layout(location = 1) out vec4 o_normal;  // u_mode 4: what mode 2 writes, to a second target
-layout(location = 2) out vec4 o_depth;   // u_mode 4: what mode 3 writes, to a third
 // Tangent frame from screen-space derivatives (Schueler 2013, "Followup: Normal Mapping
 // Without Precomputed Tangents"): no tangents need to be stored; +x along +u, +y along +v.
 mat3 cotangent_frame(vec3 n, vec3 p, vec2 uv) {
@@ -162,15 +200,7 @@ void main() {
   vec3 n0 = normalize(v_normal);
   if (!gl_FrontFacing) n0 = -n0;
   vec3 n = normalize(cotangent_frame(n0, v_world, v_uv) * tn);
-  if (u_mode == 1) { o_color = vec4(albedo, 1.0); return; }
-  if (u_mode == 2) { o_color = vec4(n * 0.5 + 0.5, v_sky); return; }
-  if (u_mode == 3) { o_color = vec4(gl_FragCoord.z, 0.0, 0.0, 1.0); return; }
-  if (u_mode == 4) {
-    o_color = vec4(albedo, 1.0);
-    o_normal = vec4(n * 0.5 + 0.5, v_sky);
-    o_depth = vec4(gl_FragCoord.z, 0.0, 0.0, 1.0);
-    return;
-  }
+  if (bake_output(albedo, n, v_sky, 0.0)) return;
   float vis = sun_visibility(v_light_pos);
   float ndl = max(dot(n, u_sun_dir), 0.0);
   vec3 view = normalize(u_eye - v_world);
@@ -246,29 +276,15 @@ in vec3 v_bitangent;
 flat in vec2 v_fade;
 uniform sampler2D u_leaf;         // RGB detail, A outline
 uniform sampler2D u_leaf_normal;  // RGB normal, A share of light let through
-uniform int u_alpha_to_coverage;
 uniform float u_translucency;
 uniform float u_specular;
 uniform int u_flat;
 uniform vec3 u_leaf_scale;        // leaf colour per unit of v_color: 1 / the texture's mean
-uniform int u_mode;               // as the bark's: 0 lit, 1 albedo, 2 normal + sky, 3 depth + leafness, 4 all three
-layout(location = 0) out vec4 o_color;
-layout(location = 1) out vec4 o_normal;
-layout(location = 2) out vec4 o_depth;
 void main() {
   if (dithered_out(v_fade)) discard;
   if (u_flat == 1) { o_color = vec4(0.1, 0.35, 0.1, 1.0); return; }  // wireframe: the whole card
   vec4 t = texture(u_leaf, v_uv);
-  float a = t.a;
-  if (u_alpha_to_coverage == 1) {
-    // Alpha test made antialiased (Golus 2017, "Anti-aliased Alpha Test"): sharpen alpha to a
-    // one-pixel ramp around 0.5 and let alpha-to-coverage turn it into MSAA sample coverage.
-    a = (a - 0.5) / max(fwidth(a), 1e-4) + 0.5;
-    if (a <= 0.0) discard;
-  } else {
-    if (a < 0.5) discard;
-    a = 1.0;
-  }
+  float a = alpha_test(t.a);
   vec4 tn = texture(u_leaf_normal, v_uv);
   vec3 ng = normalize(v_normal);
   vec3 tg = v_tangent, bt = v_bitangent;
@@ -279,15 +295,7 @@ void main() {
   // the underside paler.
   vec3 albedo = min(t.rgb * v_color * u_leaf_scale, vec3(1.0));
   if (!front) albedo = mix(albedo, vec3(dot(albedo, vec3(0.3, 0.5, 0.2))), 0.25) * 1.15;
-  if (u_mode == 1) { o_color = vec4(albedo, 1.0); return; }
-  if (u_mode == 2) { o_color = vec4(n * 0.5 + 0.5, v_sky); return; }
-  if (u_mode == 3) { o_color = vec4(gl_FragCoord.z, 1.0, 0.0, 1.0); return; }
-  if (u_mode == 4) {
-    o_color = vec4(albedo, 1.0);
-    o_normal = vec4(n * 0.5 + 0.5, v_sky);
-    o_depth = vec4(gl_FragCoord.z, 1.0, 0.0, 1.0);
-    return;
-  }
+  if (bake_output(albedo, n, v_sky, 1.0)) return;
   float vis = sun_visibility(v_light_pos);
   float ndl = dot(ng, u_sun_dir);
   float lit = max(dot(n, u_sun_dir), 0.0) * step(0.0, ndl);
@@ -398,7 +406,6 @@ uniform mat4 u_view_proj;
 uniform mat4 u_light_view_proj;
 uniform float u_normal_offset;
 uniform float u_half_width;
-uniform int u_alpha_to_coverage;
 uniform float u_translucency;
 uniform float u_specular;
 out vec4 o_color;
@@ -407,14 +414,7 @@ void main() {
   vec2 uv0, uv1;
   float w = impostor_cells(uv0, uv1);
   vec4 c0 = texture(u_imp_color, uv0), c1 = texture(u_imp_color, uv1);
-  float a = mix(c0.a, c1.a, w);
-  if (u_alpha_to_coverage == 1) {
-    a = (a - 0.5) / max(fwidth(a), 1e-4) + 0.5;
-    if (a <= 0.0) discard;
-  } else {
-    if (a < 0.5) discard;
-    a = 1.0;
-  }
+  float a = alpha_test(mix(c0.a, c1.a, w));
   vec4 c = impostor_blend(u_imp_color, uv0, uv1, w, c0.a, c1.a);
   vec4 nt = impostor_blend(u_imp_normal, uv0, uv1, w, c0.a, c1.a);
   vec4 dt = impostor_blend(u_imp_depth, uv0, uv1, w, c0.a, c1.a);

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "core/config.h"
+#include "sim/fft.h"
 #include "treesway/core/error.h"
 #include "treesway/wind/wind_field.h"
 #include "treesway/wind/wind_params.h"
@@ -44,29 +45,6 @@ std::vector<double> along_series(const WindField& f, Vec3 p, double duration, do
   return out;
 }
 
-// In-place iterative radix-2 FFT (Cooley-Tukey); n a power of two.
-void fft(std::vector<std::complex<double>>& a) {
-  const size_t n = a.size();
-  for (size_t i = 1, j = 0; i < n; ++i) {
-    size_t bit = n >> 1;
-    for (; j & bit; bit >>= 1) j ^= bit;
-    j ^= bit;
-    if (i < j) std::swap(a[i], a[j]);
-  }
-  for (size_t len = 2; len <= n; len <<= 1) {
-    const double ang = -2 * kPi / static_cast<double>(len);
-    const std::complex<double> wl(std::cos(ang), std::sin(ang));
-    for (size_t i = 0; i < n; i += len) {
-      std::complex<double> w(1);
-      for (size_t k = 0; k < len / 2; ++k, w *= wl) {
-        const auto u = a[i + k], v = a[i + k + len / 2] * w;
-        a[i + k] = u + v;
-        a[i + k + len / 2] = u - v;
-      }
-    }
-  }
-}
-
 // Welch's method (P. Welch, 1967): Hann-windowed segments, 50 % overlap, averaged
 // periodograms. Returns the one-sided PSD at frequencies k rate / seg, k = 0..seg/2.
 std::vector<double> welch(const std::vector<double>& x, size_t seg) {
@@ -77,7 +55,7 @@ std::vector<double> welch(const std::vector<double>& x, size_t seg) {
   for (size_t start = 0; start + seg <= x.size(); start += seg / 2, ++count) {
     std::vector<std::complex<double>> a(seg);
     for (size_t i = 0; i < seg; ++i) a[i] = (x[start + i] - mean) * win[i];
-    fft(a);
+    sim::fft(a);
     for (size_t k = 0; k < psd.size(); ++k) psd[k] += std::norm(a[k]);
   }
   for (double& p : psd) p /= count;

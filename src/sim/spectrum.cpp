@@ -4,12 +4,14 @@
 #include <cmath>
 #include <complex>
 
+#include "sim/fft.h"
 #include "treesway/core/error.h"
 #include "treesway/core/math.h"
 
 namespace treesway {
 
-namespace {
+namespace sim {
+
 void fft(std::vector<std::complex<double>>& a) {
   const size_t n = a.size();
   for (size_t i = 1, j = 0; i < n; ++i) {
@@ -32,7 +34,8 @@ void fft(std::vector<std::complex<double>>& a) {
     }
   }
 }
-}  // namespace
+
+}  // namespace sim
 
 SpectrumPeak dominant_frequency(const std::vector<double>& x, double dt, double f_min, double f_max) {
   if (!(dt > 0.0) || !std::isfinite(dt)) throw InputError("dominant_frequency: dt must be positive");
@@ -49,7 +52,7 @@ SpectrumPeak dominant_frequency(const std::vector<double>& x, double dt, double 
     const double w = 0.5 - 0.5 * std::cos(2.0 * kPi * double(i) / double(n - 1));
     a[i] = (x[i] - mean) * w;
   }
-  fft(a);
+  sim::fft(a);
   const double df = 1.0 / (double(m) * dt), nyq = 0.5 / dt;
   const double hi = f_max > 0.0 ? std::min(f_max, nyq) : nyq;
   size_t best = 0;

@@ -96,20 +96,26 @@ void row(const std::string& what, const std::string& figure, const std::string& 
 }
 
 void bench_generation(const BenchOptions& o) {
-  std::printf("\nTree generation (IFS -> skeleton + leaves -> bark and leaf meshes)\n");
+  std::printf("\nTree generation (IFS -> skeleton + leaves -> bark and leaf meshes), 1 and %d threads\n", o.threads);
   for (const PresetInfo& p : list_presets()) {
     const TreeParams params = load_preset(p.name);
+    const Mesh model = build_leaf_model(params.leaves.aspect, params.leaves.crossed);
     Tree tree;
     Mesh bark, leaves;
-    const double t = best_time(o.seconds, [&] {
-      tree = generate_tree(params, 1);
-      bark = build_bark_mesh(tree.skeleton);
-      leaves = build_leaf_mesh(tree, build_leaf_model(params.leaves.aspect, params.leaves.crossed));
-    });
+    // Leaf placement and the leaf mesh use the threads (the same bits at any count).
+    auto time_at = [&](int threads) {
+      return best_time(o.seconds, [&] {
+        tree = generate_tree(params, 1, {}, threads);
+        bark = build_bark_mesh(tree.skeleton);
+        leaves = build_leaf_mesh(tree, model, nullptr, threads);
+      });
+    };
+    const double t1 = time_at(1), tn = o.threads > 1 ? time_at(o.threads) : t1;
     const double verts = static_cast<double>(bark.vertices.size() + leaves.vertices.size());
-    char note[128];
-    std::snprintf(note, sizeof note, "%zu segments, %.0f vertices, %.1f ms", tree.skeleton.size(), verts, t * 1e3);
-    row(p.name, si(verts / t) + "vertices/s", note);
+    char note[160];
+    std::snprintf(note, sizeof note, "%zu segments, %.0f vertices, %.1f ms; 1 thread %svertices/s, %.1f ms",
+                  tree.skeleton.size(), verts, tn * 1e3, si(verts / t1).c_str(), t1 * 1e3);
+    row(p.name, si(verts / tn) + "vertices/s", note);
   }
 }
 

@@ -101,10 +101,10 @@ struct LeafSlots {
 /// v resized to n, its memory mapped first (core/prefault.h): a full crown's leaf arrays are
 /// tens of MB, and one fault per page cost more than the values (bench/results/tree.md).
 template <class T>
-void size_leaf_array(std::vector<T>& v, size_t n) {
+void size_leaf_array(std::vector<T>& v, size_t n, int threads) {
   v.clear();
   v.reserve(n);
-  prefault(v);
+  prefault(v, resolve_threads(threads));
   v.resize(n);
 }
 
@@ -198,15 +198,15 @@ void grow_leaves(const LeafParams& l, const ShootParams& sh, uint64_t seed, cons
   const bool pipe = l.pipe_ratio > 0.0f;
   std::vector<Vec3> leaf_radial;
   std::vector<float> leaf_f;
-  size_leaf_array(lv.segment, total);
-  size_leaf_array(lv.position, total);
-  size_leaf_array(lv.rotation, total);
-  size_leaf_array(lv.size, total);
-  size_leaf_array(lv.tint, total);
-  size_leaf_array(lv.phase, total);
+  size_leaf_array(lv.segment, total, threads);
+  size_leaf_array(lv.position, total, threads);
+  size_leaf_array(lv.rotation, total, threads);
+  size_leaf_array(lv.size, total, threads);
+  size_leaf_array(lv.tint, total, threads);
+  size_leaf_array(lv.phase, total, threads);
   if (pipe) {
-    size_leaf_array(leaf_radial, total);
-    size_leaf_array(leaf_f, total);
+    size_leaf_array(leaf_radial, total, threads);
+    size_leaf_array(leaf_f, total, threads);
   }
   const LeafSlots out{lv.segment.data(), lv.position.data(), lv.rotation.data(), lv.size.data(), lv.tint.data(),
                       lv.phase.data(),   pipe ? leaf_radial.data() : nullptr,  pipe ? leaf_f.data() : nullptr};

@@ -469,10 +469,11 @@ Mesh build_leaf_mesh(const Tree& tree, const Mesh& leaf_model, std::vector<uint3
   // vertices and indices have fixed places and blocks of leaves can be baked on several
   // threads at once, each writing its own range.
   Mesh m;
-  auto size_array = [](auto& v, size_t n) {
+  const int t_all = resolve_threads(threads);
+  auto size_array = [t_all](auto& v, size_t n) {
     v.clear();
     v.reserve(n);
-    prefault(v);
+    prefault(v, t_all);
     v.resize(n);
   };
   size_array(m.vertices, nl * mv);

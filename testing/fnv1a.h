@@ -22,16 +22,16 @@ struct Fnv1a {
   }
 
   /// The elements' bytes only. T must have no padding, or the hash reads indeterminate bytes.
-  template <class T>
-  void add_elements(const std::vector<T>& v) {
+  template <class T, class A>
+  void add_elements(const std::vector<T, A>& v) {
     static_assert(std::is_trivially_copyable_v<T>, "hashed as raw bytes");
     add(v.data(), v.size() * sizeof(T));
   }
 
   /// The element count (as 64 bits) and then the elements' bytes: vectors that split the same
   /// bytes differently hash differently.
-  template <class T>
-  void add_sized(const std::vector<T>& v) {
+  template <class T, class A>
+  void add_sized(const std::vector<T, A>& v) {
     const uint64_t n = v.size();
     add(&n, sizeof n);
     add_elements(v);

@@ -43,8 +43,8 @@ inline void prefault_range(uintptr_t begin, uintptr_t end) {
 /// capacity's pages in one call (MADV_POPULATE_WRITE, Linux 5.14) instead of one fault per
 /// page. Hints only: the contents are untouched, errors (older kernels, THP off) are ignored,
 /// elsewhere nothing happens, and the bytes written afterwards are the same.
-template <class T>
-void prefault(const std::vector<T>& v) {
+template <class T, class A>
+void prefault(const std::vector<T, A>& v) {
   const auto begin = reinterpret_cast<uintptr_t>(v.data());
   prefault_range(begin, begin + v.capacity() * sizeof(T));
 }
@@ -52,8 +52,8 @@ void prefault(const std::vector<T>& v) {
 /// prefault on up to `threads` threads, each mapping one 2 MiB-aligned piece: the kernel
 /// zeroes the fresh pages as it maps them, at a few GB/s on the build machine's VM, which
 /// for a full crown's leaf mesh (tens of MB) was a serial stretch beside parallel work.
-template <class T>
-void prefault(const std::vector<T>& v, int threads) {
+template <class T, class A>
+void prefault(const std::vector<T, A>& v, int threads) {
   constexpr uintptr_t kHuge = uintptr_t(2) << 20;
   const auto begin = reinterpret_cast<uintptr_t>(v.data()), end = begin + v.capacity() * sizeof(T);
   const size_t pieces = std::min<size_t>(size_t(std::max(1, threads)), (end - begin) / (8 * kHuge) + 1);

@@ -179,7 +179,7 @@ void Renderer::Impl::upload_level(Species& sp, MeshLevel& lv, const Mesh& bark_m
   lv.instance_vbo = gl::Buffer::generate();
 
   // Bark: the mesh with renumbered segments, plus each vertex's parent for the two-matrix blend.
-  std::vector<MeshVertex> verts = bark_mesh.vertices;
+  MeshVertices verts = bark_mesh.vertices;
   std::vector<int32_t> parents(verts.size());
   std::vector<float> sky_vis(verts.size());
   for (size_t i = 0; i < verts.size(); ++i) {

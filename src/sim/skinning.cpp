@@ -28,7 +28,7 @@ Mat4 skin_rows_matrix(const Vec4* rows) {
   return glm::transpose(Mat4(rows[0], rows[1], rows[2], Vec4(0.0f, 0.0f, 0.0f, 1.0f)));
 }
 
-std::vector<SkinnedVertex> skin_vertices(const Skeleton& rest, const Pose& pose, const std::vector<MeshVertex>& vertices,
+std::vector<SkinnedVertex> skin_vertices(const Skeleton& rest, const Pose& pose, const MeshVertices& vertices,
                                          const Mat4& instance) {
   TREESWAY_CHECK(pose.rotation.size() == rest.size() && pose.base.size() == rest.size(),
                  "pose has " + std::to_string(pose.rotation.size()) + " segments, the skeleton " + std::to_string(rest.size()));

@@ -33,7 +33,7 @@ struct SkinnedVertex {
 /// vertex M = weight * S(segment) + (1 - weight) * S(parent of segment) (S(segment) again at
 /// the root), position M p, normal normalize(mat3(M) n), where S are the matrices of
 /// append_skin_rows.
-std::vector<SkinnedVertex> skin_vertices(const Skeleton& rest, const Pose& pose, const std::vector<MeshVertex>& vertices,
+std::vector<SkinnedVertex> skin_vertices(const Skeleton& rest, const Pose& pose, const MeshVertices& vertices,
                                          const Mat4& instance = Mat4(1.0f));
 
 }  // namespace treesway

@@ -126,13 +126,16 @@ void Renderer::Impl::draw_impostors(ShaderProgram& prog, bool color, const Vec3&
     if (!used) {
       prog.use();
       prog.set("u_view_eye", facing);
-      prog.set("u_views", sp.impostor.atlas.views);
       prog.set("u_rows", kImpostorRows);
       prog.set("u_alpha_to_coverage", color && samples > 1 ? 1 : 0);
       if (color && samples > 1) glEnable(GL_SAMPLE_ALPHA_TO_COVERAGE);
       used = true;
     }
+    // Everything that describes the atlas is set per species, from that species' own atlas:
+    // the ring's view count (today RendererOptions::impostor_views for all), the card's rows
+    // and its half width (per species).
     const ImpostorLevel& imp = sp.impostor;
+    prog.set("u_views", imp.atlas.views);
     glUniform1fv(prog.loc("u_row_z"), static_cast<GLsizei>(imp.row_z.size()), imp.row_z.data());
     prog.set("u_half_width", imp.atlas.half_width_m);
     glActiveTexture(GL_TEXTURE0);

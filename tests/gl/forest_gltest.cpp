@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 
 #include "gl/test_tree.h"
@@ -141,6 +142,70 @@ TEST(Forest, ImpostorAtlasIsDeterministic) {
   for (int y = 0; y < a.cell_height; ++y)
     for (int x = 0; x < a.cell_width; ++x) diff += a.color.at(x, y)[3] != a.color.at(2 * a.cell_width + x, y)[3];
   EXPECT_GT(diff, size_t(a.cell_width));
+}
+
+// Two species whose impostor atlases differ (cell width, card half width, row heights) drawn
+// side by side as impostors: each card must use its own atlas's values, so the picture is the
+// same whichever species was added (and drawn) first. A per-atlas uniform set once, from the
+// first species drawn, would stretch or squash the second one's card.
+TEST(Forest, EachSpeciesImpostorUsesItsOwnAtlas) {
+  const Tree narrow = test::small_tree(40);
+  Tree wide = test::small_tree(40, 11);
+  // The side branches twice as long and the trunk 1.5x as tall: a wider, taller card.
+  Skeleton& s = wide.skeleton;
+  for (size_t i = 0; i < s.size(); ++i) s.length[i] *= i < 4 ? 1.5f : 2.0f;
+  for (size_t i = 1; i < s.size(); ++i)
+    if (s.branch[i] == s.branch[size_t(s.parent[i])]) s.base[i] = s.tip(size_t(s.parent[i]));
+  for (size_t b = 1; b < s.branches.size(); ++b) {
+    const size_t first = size_t(s.branches[b].first_segment);
+    s.base[first] = s.tip(size_t(s.parent[first])) - Vec3(0, 0, 0.2f);
+    s.base[first + 1] = s.tip(first);
+  }
+  const render::Camera cam = [] {
+    render::Camera c;
+    c.eye = Vec3(0.0f, -30.0f, 3.0f);
+    c.target = Vec3(0.0f, 0.0f, 3.0f);
+    c.fov_deg = 20.0f;
+    return c;
+  }();
+  render::DrawOptions d;
+  d.lod.pin = int(render::DetailLevel::impostor);
+  d.transparent = true;  // no sky, no ground: black where no tree is
+  auto draw = [&](bool narrow_first, render::ImpostorAtlas* atlas_narrow, render::ImpostorAtlas* atlas_wide) {
+    render::Renderer r(options(192, 96));
+    const Tree& first = narrow_first ? narrow : wide;
+    const Tree& second = narrow_first ? wide : narrow;
+    const size_t a = r.add_species(first, test::tube_mesh(first.skeleton), test::leaf_quad());
+    const size_t b = r.add_species(second, test::tube_mesh(second.skeleton), test::leaf_quad());
+    const size_t sn = narrow_first ? a : b, sw = narrow_first ? b : a;
+    // Trees added in the species' order, so the first species' cards are drawn first.
+    r.add_tree(a, glm::translate(Mat4(1.0f), Vec3(narrow_first ? -5.0f : 5.0f, 0.0f, 0.0f)));
+    r.add_tree(b, glm::translate(Mat4(1.0f), Vec3(narrow_first ? 5.0f : -5.0f, 0.0f, 0.0f)));
+    r.render(cam, d);
+    EXPECT_EQ(r.stats().per_level[size_t(render::DetailLevel::impostor)], 2u);
+    if (atlas_narrow) *atlas_narrow = r.impostor_atlas(sn);
+    if (atlas_wide) *atlas_wide = r.impostor_atlas(sw);
+    return r.read_pixels();
+  };
+  render::ImpostorAtlas an, aw;
+  const Image one = draw(true, &an, &aw);
+  const Image other = draw(false, nullptr, nullptr);
+  ASSERT_NE(an.cell_width, aw.cell_width) << "the two atlases must differ in layout for this test to tell";
+  EXPECT_GT(aw.half_width_m, 1.5f * an.half_width_m);
+  EXPECT_GT(aw.height_m, 1.2f * an.height_m);
+  // Both trees show ...
+  size_t shown = 0, left = 0;
+  for (size_t i = 0; i < one.pixels.size(); i += 3)
+    if (one.pixels[i] || one.pixels[i + 1] || one.pixels[i + 2]) {
+      ++shown;
+      left += (i / 3) % size_t(one.width) < size_t(one.width / 2);
+    }
+  EXPECT_GT(left, size_t(192 * 96 / 200));
+  EXPECT_GT(shown - left, size_t(192 * 96 / 200));
+  // ... and the same in both orders (the left half holds the narrow tree, the right the wide).
+  const size_t diff = differing(one, other);
+  std::printf("two species' impostors: %zu px of trees, %zu px differ between the orders\n", shown, diff);
+  EXPECT_LE(diff, shown / 100) << "a species' impostor card depends on which species was drawn first";
 }
 
 // The same camera gives the same levels and pixels; far trees become impostors, near trees

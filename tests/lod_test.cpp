@@ -5,9 +5,13 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <fstream>
 #include <map>
+#include <sstream>
+#include <string>
 #include <tuple>
 
+#include "treesway/render/renderer.h"
 #include "treesway/sim/pose.h"
 #include "treesway/tree/lod.h"
 #include "treesway/tree/mesh.h"
@@ -267,6 +271,30 @@ TEST(Lod, SwitchDistances) {
   bad = {};
   bad.cluster_segments = 65;
   EXPECT_THROW(validate(bad), InputError);
+}
+
+// One source for the switching heights: the meshes are built for kLodSwitchHeightPx, the
+// renderer switches there by default (and at kImpostorSwitchHeightPx to the impostor), and
+// docs/rendering.md's table of levels states the same numbers.
+TEST(Lod, RendererSwitchesAtTheMeasuredHeights) {
+  const LodOptions meshes;
+  const render::LodOptions drawn;
+  EXPECT_EQ(meshes.switch_height_px, kLodSwitchHeightPx);
+  EXPECT_EQ(drawn.lod1_px, kLodSwitchHeightPx[0]);
+  EXPECT_EQ(drawn.lod2_px, kLodSwitchHeightPx[1]);
+  EXPECT_EQ(drawn.impostor_px, render::kImpostorSwitchHeightPx);
+  EXPECT_GT(drawn.lod2_px, drawn.impostor_px);
+  std::ifstream in(std::string(TREESWAY_SOURCE_DIR) + "/docs/rendering.md");
+  ASSERT_TRUE(in) << "docs/rendering.md";
+  std::stringstream doc;
+  doc << in.rdbuf();
+  auto stated = [&](const char* name, float px) {
+    const std::string s = "`" + std::string(name) + "` (" + std::to_string(int(std::lround(px))) + ")";
+    EXPECT_NE(doc.str().find(s), std::string::npos) << "docs/rendering.md should state " << s;
+  };
+  stated("lod1_px", drawn.lod1_px);
+  stated("lod2_px", drawn.lod2_px);
+  stated("impostor_px", drawn.impostor_px);
 }
 
 TEST(Lod, PrintLevels) {

@@ -24,6 +24,7 @@
 #include "treesway/core/math.h"
 #include "treesway/render/camera.h"
 #include "treesway/sim/pose.h"
+#include "treesway/tree/lod.h"
 #include "treesway/tree/mesh.h"
 #include "treesway/tree/appearance.h"
 #include "treesway/tree/skeleton.h"
@@ -52,16 +53,22 @@ const char* detail_level_name(DetailLevel level);
 /// h_px = rest height / (distance to its centre x 2 tan(fov / 2)) x frame height: a function of
 /// the camera alone, so the same camera gives the same choice. A level a species lacks (no LOD
 /// mesh given, impostors off) is skipped: the next finer level it has stands in.
+/// Tree height in pixels below which the impostor takes over (LodOptions::impostor_px's
+/// default), chosen from the impostor's image error measured at it (tests/gl/lod_gltest.cpp,
+/// bench/results/lod.md).
+inline constexpr float kImpostorSwitchHeightPx = 100.0f;
+
 struct LodOptions {
   bool cull = true;   ///< frustum-cull each tree (and shadow caster); false draws every tree
   bool impostors = true;  ///< false: the far field keeps the coarsest mesh level
   /// -1: by projected height; 0..3 (DetailLevel): every tree at that level (or the next finer
   /// one its species has).
   int pin = -1;
-  /// Projected heights (pixels) below which a tree leaves full for LOD1, LOD1 for LOD2, LOD2
-  /// for the impostor. Must be positive and descending.
-  /// LOD1 and LOD2 follow tree/lod.h's switching heights (LodOptions::switch_height_px).
-  float lod1_px = 360.0f, lod2_px = 160.0f, impostor_px = 100.0f;
+  /// Projected heights (pixels of the frame drawn) below which a tree leaves full for LOD1,
+  /// LOD1 for LOD2, LOD2 for the impostor. Must be positive and descending. Defaults: LOD1 and
+  /// LOD2 at tree/lod.h's switching heights (kLodSwitchHeightPx: 280, 120), the impostor at
+  /// kImpostorSwitchHeightPx (100).
+  float lod1_px = kLodSwitchHeightPx[0], lod2_px = kLodSwitchHeightPx[1], impostor_px = kImpostorSwitchHeightPx;
   /// Cross-fade band: within a factor (1 + fade) either side of a threshold both levels are
   /// drawn, dithered with complementary masks. 0 switches hard.
   float fade = 0.2f;

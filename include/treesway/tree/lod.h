@@ -40,12 +40,18 @@ namespace treesway {
 /// Levels including the full one (0, 1, 2).
 constexpr int kLodLevels = 3;
 
+/// Tree height in pixels below which level 1 and level 2 take over: the switching heights
+/// chosen from the image error measured at them (tests/gl/lod_gltest.cpp, bench/results/lod.md).
+/// The one source of these numbers: LodOptions::switch_height_px (the meshes, the glTF export's
+/// MSFT_screencoverage) and the renderer's render::LodOptions::lod1_px / lod2_px default to them.
+inline constexpr std::array<float, kLodLevels - 1> kLodSwitchHeightPx{280.0f, 120.0f};
+
 struct LodOptions {
   /// Share of the full tree's triangles (bark + leaves) that levels 1 and 2 aim at (level 2:
   /// at most; its cards are one per leaf-bearing segment at the finest).
   std::array<float, 2> triangle_ratio{0.40f, 0.20f};
   /// Tree height in pixels below which level 1 and level 2 are drawn (see lod_switch_distance).
-  std::array<float, 2> switch_height_px{280.0f, 120.0f};
+  std::array<float, 2> switch_height_px = kLodSwitchHeightPx;
   float fov_deg = 40.0f;        ///< vertical field of view the switching heights refer to
   int screen_height_px = 1080;  ///< screen rows the switching heights refer to
   /// A branch whose base diameter projects below this many pixels at the level's switching

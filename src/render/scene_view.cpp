@@ -1,5 +1,6 @@
 #include "treesway/render/scene_view.h"
 
+#include <string>
 #include <unordered_map>
 
 #include "treesway/core/error.h"
@@ -8,7 +9,8 @@
 
 namespace treesway::render {
 
-void add_scene(Renderer& renderer, const Scene& scene, const BarkMeshOptions& bark, bool levels_of_detail) {
+void add_scene(Renderer& renderer, const Scene& scene, const BarkMeshOptions& bark, bool levels_of_detail,
+               const LodBuilder& build_lods) {
   renderer.clear();
   // Scene::tree documents that instances of one species and seed share their rest Tree, so
   // the Tree's address identifies a template: its mesh is built and uploaded once.
@@ -22,19 +24,24 @@ void add_scene(Renderer& renderer, const Scene& scene, const BarkMeshOptions& ba
       const Mesh bark_mesh = build_bark_mesh(t.skeleton, bark);
       const Mesh leaf_model = build_leaf_model(leaves.aspect, leaves.crossed);
       const size_t id = renderer.add_species(t, bark_mesh, leaf_model, look);
-      if (levels_of_detail && scene.tree_count() > 1) {
+      if (levels_of_detail && scene.tree_count() > 1 && (build_lods || lod_meshes_available())) {
         // LOD1 and LOD2 (tree/lod.h) on the same skeleton; LOD2's cluster cards textured by
         // the renderer from the full leaves (render/lod_bake.h). Without meshoptimizer (the
         // browser build) there are none: full detail reaches down to the impostors.
         try {
-          const TreeLods lods = build_tree_lods(t, bark_mesh, leaf_model);
+          const TreeLods lods = build_lods ? build_lods(t, bark_mesh, leaf_model) : build_tree_lods(t, bark_mesh, leaf_model);
           for (int l = 1; l < kLodLevels; ++l) {
             const LodLevel& L = lods.levels[static_cast<size_t>(l)];
             const Image card = L.cards ? bake_card_texture(t, lods, look) : Image{};
             renderer.set_species_level(id, l == 1 ? DetailLevel::lod1 : DetailLevel::lod2, L.bark, L.leaves, L.leaf_model,
                                        lod_look(look, lods, l), L.cards ? &card : nullptr);
           }
-        } catch (const RuntimeError&) {
+        } catch (const RuntimeError& e) {
+          // Not silently a full-detail (or half-leveled) forest: say which template and why.
+          renderer.clear();
+          const SceneTreeDesc& d = scene.desc().trees[i];
+          throw RuntimeError("levels of detail of tree template \"" + d.species + "\" (seed " + std::to_string(d.seed) +
+                             ", scene tree " + std::to_string(i) + "): " + e.what());
         }
       }
       it = species_of.emplace(&t, id).first;

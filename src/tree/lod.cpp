@@ -246,6 +246,14 @@ Tree LodLevel::leaf_tree(const Skeleton& skeleton) const {
 
 Mesh build_card_model(float aspect) { return build_leaf_model(std::clamp(aspect, 0.01f, 4.0f), true); }
 
+bool lod_meshes_available() {
+#if TREESWAY_HAVE_MESHOPTIMIZER
+  return true;
+#else
+  return false;
+#endif
+}
+
 TreeLods build_tree_lods(const Tree& tree, const Mesh& full_bark, const Mesh& leaf_model, const LodOptions& options) {
   validate(options);
   TREESWAY_CHECK(!leaf_model.vertices.empty() || tree.leaves.count() == 0, "LODs need the leaf model");

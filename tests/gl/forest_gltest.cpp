@@ -12,6 +12,7 @@
 #include "treesway/render/egl_context.h"
 #include "treesway/render/impostor.h"
 #include "treesway/render/renderer.h"
+#include "treesway/render/scene_view.h"
 
 using namespace treesway;
 
@@ -344,4 +345,38 @@ TEST(Forest, MeshLevelsAreDrawnBetweenFullAndImpostor) {
   d.shadows = false;
   g.draw(cam, d);
   EXPECT_EQ(g.renderer.stats().leaves, g.renderer.stats().visible * half.count());
+}
+
+// A template whose levels of detail fail to build (here a builder that throws as a GL or
+// memory failure in the card bake would) is reported, naming the template, instead of leaving
+// a forest silently at full detail: add_scene throws RuntimeError and leaves the renderer empty.
+TEST(Forest, FailedLevelsOfDetailAreReportedWithTheTemplate) {
+  context().make_current();
+  SceneDesc desc = scene_from_preset("birch", 3);
+  desc.trees.push_back(desc.trees[0]);
+  desc.trees[1].position = Vec3(8.0f, 0.0f, 0.0f);
+  const Scene scene(desc);
+  render::Renderer r(options(64, 64));
+  size_t calls = 0;
+  const render::LodBuilder failing = [&](const Tree&, const Mesh&, const Mesh&) -> TreeLods {
+    ++calls;
+    throw RuntimeError("card bake: out of memory");
+  };
+  try {
+    render::add_scene(r, scene, {}, true, failing);
+    ADD_FAILURE() << "add_scene swallowed the failure";
+  } catch (const RuntimeError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("\"birch\""), std::string::npos) << what;
+    EXPECT_NE(what.find("seed 3"), std::string::npos) << what;
+    EXPECT_NE(what.find("card bake: out of memory"), std::string::npos) << what;
+  }
+  EXPECT_EQ(calls, 1u) << "the two birches share one template";
+  EXPECT_EQ(r.tree_count(), 0u);
+  EXPECT_EQ(r.species_count(), 0u);
+  // Without levels of detail the builder is not asked and the trees are added.
+  render::add_scene(r, scene, {}, false, failing);
+  EXPECT_EQ(calls, 1u);
+  EXPECT_EQ(r.tree_count(), 2u);
+  EXPECT_FALSE(r.has_level(0, render::DetailLevel::lod1));
 }

@@ -132,6 +132,10 @@ int lod_level_at(float height_m, float distance_m, const LodOptions& options = {
 /// Height of a tree (m): its highest segment tip above its base.
 float tree_height(const Tree& tree);
 
+/// Whether this build can make LOD meshes: false in a build without meshoptimizer (the
+/// browser build), where build_tree_lods throws RuntimeError.
+bool lod_meshes_available();
+
 /// Builds levels 0..2 of `tree` from its full bark mesh (build_bark_mesh of its skeleton)
 /// and its leaf model (build_leaf_model). Deterministic: the same inputs give the same
 /// bytes. Throws RuntimeError in a build without meshoptimizer (the browser build).

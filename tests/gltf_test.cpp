@@ -9,6 +9,7 @@
 #include <map>
 #include <tuple>
 #include <set>
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -657,6 +658,38 @@ TEST(GltfSceneExport, EstimateIsCloseAndLimitsRefuseBeforeWriting) {
   small.max_memory_bytes = 0;  // no limit
   small.max_output_bytes = 0;
   EXPECT_NO_THROW(check_export_estimate(e, small, "the scene"));
+}
+
+// The peak memory estimate grows per tree by at least what each tree costs whatever its sway
+// level: its simulation state and the writer's entry, whose joint plan maps every segment and
+// every leaf of the tree to a joint (4 bytes each; 0.5 MB a tree in scenes/forest-10k.toml,
+// where the estimate once missed it and said 5.6 GB for a 9.5 GB export: docs/gltf.md).
+TEST(GltfSceneExport, MemoryEstimateCountsTheWritersPerTreeJointMaps) {
+  GltfExportOptions o;
+  o.duration_s = 0.2;
+  o.fps = 10.0;
+  o.leaf_flutter = LeafFlutterBake::None;  // as the forest exported: no leaf joints, a map entry per leaf still
+  auto estimate = [&](size_t trees) {
+    SceneDesc desc = scene_from_preset("birch", 1);
+    desc.trees[0].sway_lod = SwayLod::trunk;  // little simulation state: the writer's share shows
+    for (size_t i = 1; i < trees; ++i) {
+      SceneTreeDesc t = desc.trees[0];
+      t.position = Vec3(8.0f * float(i), 0.0f, 0.0f);
+      desc.trees.push_back(t);
+    }
+    return estimate_scene_gltf(desc, o);
+  };
+  const GltfExportEstimate one = estimate(1), five = estimate(5);
+  ASSERT_EQ(five.templates, 1u);
+  const Tree& birch = *five.grown[0];
+  const size_t maps = 4 * (birch.skeleton.size() + birch.leaves.count());
+  EXPECT_GE(five.writer_tree_bytes, 5 * maps);
+  EXPECT_LT(five.writer_tree_bytes, 5 * maps * 2);  // vectors grown by doubling hold up to twice their size
+  const size_t per_tree = (five.peak_bytes - one.peak_bytes) / 4;
+  const size_t state = (five.simulation_bytes - one.simulation_bytes) / 4;
+  std::printf("birch at trunk level: %zu segments, %zu leaves; estimate per tree %.3f MB (simulation %.3f MB, joint maps %.3f MB)\n",
+              birch.skeleton.size(), birch.leaves.count(), double(per_tree) / 1e6, double(state) / 1e6, double(maps) / 1e6);
+  EXPECT_GE(per_tree, state + maps);
 }
 
 TEST(GltfSceneExport, CancelAndUnwritablePathLeaveNoFile) {

@@ -10,6 +10,7 @@
 #include <tuple>
 
 #include "io/gltf_joints.h"
+#include "io/gltf_writer.h"
 #include "treesway/core/error.h"
 #include "treesway/io/gltf_export.h"
 #include "treesway/sim/scene.h"
@@ -104,6 +105,26 @@ GltfExportEstimate estimate_scene_gltf(const SceneDesc& desc, const GltfExportOp
   }
   const std::vector<size_t> cap = options.joint_budget > 0 ? share_joint_budget(need, options.joint_budget) : need;
 
+  // The writer holds each tree's entry until it writes: its joint plan for the tree's cap (with
+  // a map entry per segment and per leaf), rest and leaf frames. As many bytes a tree as such
+  // an entry of its template and cap takes, built here the way GltfWriter::add_tree builds it.
+  std::map<std::pair<const Tree*, size_t>, size_t> entry_bytes;
+  for (size_t i = 0; i < desc.trees.size(); ++i) {
+    const size_t joints = options.joint_budget > 0 ? cap[i] : options.max_joints;  // as export_scene_gltf passes it
+    const auto key = std::make_pair(tree_of[i].get(), joints);
+    auto it = entry_bytes.find(key);
+    if (it == entry_bytes.end()) {
+      gltf::TreeEntry entry;
+      entry.input.tree = key.first;
+      entry.input.name = "tree" + std::to_string(i) + " " + desc.trees[i].species;
+      entry.input.species = desc.trees[i].species;
+      entry.plan = plan_gltf_joints(*key.first, joints, options.leaf_flutter);
+      set_rest_frames(entry);
+      it = entry_bytes.emplace(key, gltf::tree_entry_bytes(entry)).first;
+    }
+    e.writer_tree_bytes += it->second;
+  }
+
   // Meshes: one per (tree, joint cap) as the writer shares them; keys: every tree's, or with
   // shared clips one set per such mesh.
   std::map<std::pair<const Tree*, size_t>, size_t> meshes;  // -> its first tree
@@ -129,10 +150,11 @@ GltfExportEstimate estimate_scene_gltf(const SceneDesc& desc, const GltfExportOp
   // Rotation keys for every joint, translations for some (at most as many): 16 + 12 bytes.
   e.key_bytes = key_joints * e.samples * (16 + 12) + e.samples * 4;
   e.output_bytes = e.mesh_bytes + e.key_bytes + e.joints * kJointBytes + e.trees * kTreeBytes + looks.size() * kLookBytes;
-  // The writer holds every tree's keys (shared or not) until it writes, its meshes, and the
-  // document three times over (tinygltf's model, its buffer, the encoded file) beside the
-  // simulation. Measured (docs/gltf.md): 0.7-1.4x the peak resident memory.
-  e.peak_bytes = kProcessBytes + e.simulation_bytes + e.joints * e.samples * (16 + 12) + e.mesh_bytes + 3 * e.output_bytes;
+  // The writer holds every tree's entry and keys (shared or not) until it writes, its meshes,
+  // and the document three times over (tinygltf's model, its buffer, the encoded file) beside
+  // the simulation. Measured (docs/gltf.md): 1.1-1.4x the peak resident memory.
+  e.peak_bytes = kProcessBytes + e.simulation_bytes + e.writer_tree_bytes + e.joints * e.samples * (16 + 12) + e.mesh_bytes +
+                 3 * e.output_bytes;
   return e;
 }
 
@@ -157,7 +179,7 @@ void check_export_estimate(const GltfExportEstimate& e, const GltfExportOptions&
     throw InputError(SourceLocation{"", 0, "--max-memory-mb"},
                      "exporting " + shape + " would take an estimated " + mb(e.peak_bytes) + " of memory (simulation " +
                          mb(e.simulation_bytes) + ", " + mb2(e.simulation_bytes / std::max<size_t>(e.trees, 1)) +
-                         " a tree; animation keys " + mb(e.joints * e.samples * 28) + "; the file " + mb(e.output_bytes) +
+                         " a tree; the writer's joint maps " + mb(e.writer_tree_bytes) + "; animation keys " + mb(e.joints * e.samples * 28) + "; the file " + mb(e.output_bytes) +
                          ", held three times over while written), over the limit of " + mb(o.max_memory_bytes) +
                          ". Raise the limit with --max-memory-mb (0: no limit) if the machine has it, or export fewer trees "
                          "(a smaller [forest], or sway_lod = \"trunk\" in the scene: far less state a tree)" +

@@ -13,6 +13,7 @@
 #include <map>
 #include <string>
 #include <tuple>
+#include <type_traits>
 #include <vector>
 
 #include "io/gltf_document.h"
@@ -87,6 +88,16 @@ struct TreeEntry {
   std::vector<Rigid> offset;   // per LeafCluster joint: rest transform relative to its parent
   std::vector<Quat> member_frame;  // per cluster_leaves entry: the leaf's rest rotation in its cluster's parent frame
 };
+
+/// Bytes one TreeEntry holds: itself, its joint plan (a joint index per segment and per leaf of
+/// its tree: 4 bytes each, ~0.5 MB for a forest tree of 127k leaves), rest frames and leaf
+/// frames. The writer keeps one per tree, shared mesh or not, until it writes;
+/// estimate_scene_gltf counts this per tree.
+inline size_t tree_entry_bytes(const TreeEntry& e) {
+  auto v = [](const auto& x) { return x.capacity() * sizeof(typename std::decay_t<decltype(x)>::value_type); };
+  return sizeof(TreeEntry) + v(e.plan.joints) + v(e.plan.joint_of_segment) + v(e.plan.joint_of_leaf) + v(e.plan.cluster_leaves) +
+         v(e.rest) + v(e.offset) + v(e.member_frame) + e.input.name.capacity() + e.input.species.capacity();
+}
 
 // ---- joints (gltf_joints.cpp) ----
 // Joint node names: tree<i>_seg<s>, tree<i>_leaves<s>, tree<i>_leaf<l> (see there).

@@ -106,7 +106,10 @@ struct GltfExportEstimate {
   size_t key_bytes = 0;             ///< animation keys written (shared clips: one set per mesh)
   size_t output_bytes = 0;          ///< the file (.glb, or .gltf + .bin), estimated
   size_t simulation_bytes = 0;      ///< the Scene stepped at full detail: models + every instance's state
-  size_t peak_bytes = 0;            ///< the process at its peak: simulation, the writer's keys and meshes, the document twice
+  /// The writer's per-tree joint plans and rest frames (a joint index per segment and per leaf
+  /// of every tree, shared mesh or not): ~0.5 MB a tree in the mixed forest.
+  size_t writer_tree_bytes = 0;
+  size_t peak_bytes = 0;            ///< the process at its peak: simulation, the writer's trees, keys and meshes, the document three times
   /// Per scene tree: the tree grown for its template (null where the description gave one),
   /// for export_scene_gltf to reuse rather than grow again.
   std::vector<std::shared_ptr<const Tree>> grown;

@@ -914,6 +914,7 @@ TEST(GltfSceneExport, InstancesGetTheirOwnKeysUnlessSharedClips) {
   const fs::path own_path = temp_dir() / "own.glb", shared_path = temp_dir() / "shared_clips.glb";
   const GltfExportStats own_stats = export_scene_gltf(desc, own_path, o);
   EXPECT_EQ(own_stats.shared_key_sets, 0u);
+  EXPECT_EQ(own_stats.simulated_trees, 2u);
   const tinygltf::Model own = load_glb(own_path);
   const auto a = keys(own, 0), b = keys(own, 1);
   ASSERT_EQ(a.size(), 40u);
@@ -928,11 +929,13 @@ TEST(GltfSceneExport, InstancesGetTheirOwnKeysUnlessSharedClips) {
   o.shared_clips = true;
   const GltfExportStats shared_stats = export_scene_gltf(desc, shared_path, o);
   EXPECT_EQ(shared_stats.shared_key_sets, 1u);
+  EXPECT_EQ(shared_stats.simulated_trees, 1u) << "the second instance plays the first's keys: it need not be simulated";
   const tinygltf::Model sh = load_glb(shared_path);
   const auto c = keys(sh, 0), d = keys(sh, 1);
   ASSERT_EQ(c.size(), d.size());
   for (size_t j = 0; j < c.size(); ++j) EXPECT_EQ(c[j].first, d[j].first);  // one set of keys for both
-  EXPECT_EQ(c[5].second, a[5].second);  // the first instance's own sway
+  // The first instance's own sway, simulated alone or beside the second: the same keys.
+  for (size_t j = 0; j < c.size(); ++j) EXPECT_EQ(c[j].second, a[j].second) << "joint " << j;
   EXPECT_LT(shared_stats.bytes, own_stats.bytes);
   EXPECT_TRUE(sh.asset.extras.Get("treesway_export").Get("shared_clips").Get<bool>());
 }

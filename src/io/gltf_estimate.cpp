@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <map>
 #include <memory>
+#include <set>
 #include <tuple>
 
 #include "io/gltf_joints.h"
@@ -91,7 +92,11 @@ GltfExportEstimate estimate_scene_gltf(const SceneDesc& desc, const GltfExportOp
     models[probe.trees[p].tree.get()] = scene.memory_bytes() - state[p];
   }
   for (const auto& [t, bytes] : models) e.simulation_bytes += bytes;
-  for (size_t i = 0; i < desc.trees.size(); ++i) e.simulation_bytes += state[probe_index[i]];
+  // Every instance is simulated, or with shared clips the first of each template (the others
+  // play its keys; export_scene_gltf simulates those alone).
+  std::set<const Tree*> simulated;
+  for (size_t i = 0; i < desc.trees.size(); ++i)
+    if (simulated.insert(tree_of[i].get()).second || !options.shared_clips) e.simulation_bytes += state[probe_index[i]];
 
   // Joints per tree as the export plans them: the per-tree cap, then the file's budget shared
   // by need.

@@ -121,7 +121,27 @@ GltfExportStats export_scene_gltf(const SceneDesc& scene_desc, const std::filesy
   for (size_t i = 0; i < desc.trees.size(); ++i)
     if (estimate.grown[i]) desc.trees[i].tree = estimate.grown[i];
 
-  Scene scene(desc, options.limits);
+  // --shared-clips: a tree plays the keys of the first tree of its template (the writer's
+  // key_tree: the first tree with its mesh, i.e. its Tree), so only those first trees are
+  // simulated; tree i reads the pose of instance sim_index[i] of the scene simulated. Every
+  // tree has its Tree here (the estimate's or the caller's), one object per template.
+  std::vector<size_t> sim_index(desc.trees.size());
+  SceneDesc sim_desc = desc;
+  if (options.shared_clips) {
+    sim_desc.trees.clear();
+    std::map<const Tree*, size_t> first;
+    for (size_t i = 0; i < desc.trees.size(); ++i) {
+      TREESWAY_CHECK(desc.trees[i].tree != nullptr, "scene tree " + std::to_string(i) + " without its grown Tree");
+      const auto it = first.emplace(desc.trees[i].tree.get(), sim_desc.trees.size()).first;
+      if (it->second == sim_desc.trees.size()) sim_desc.trees.push_back(desc.trees[i]);
+      sim_index[i] = it->second;
+    }
+  } else {
+    for (size_t i = 0; i < sim_index.size(); ++i) sim_index[i] = i;
+  }
+  Scene scene(sim_desc, options.limits);
+  const size_t tree_count = desc.trees.size();
+  auto tree_at = [&](size_t i) -> const Tree& { return scene.tree(sim_index[i]); };
   const size_t S = gltf_sample_count(options);
   // One step size for the whole run: the clip's sample step split into equal substeps no
   // longer than the solver's and the exporter's limits, so every sample lands exactly on a
@@ -141,12 +161,12 @@ GltfExportStats export_scene_gltf(const SceneDesc& scene_desc, const std::filesy
   // The file's joint budget shared among the trees by need (the joints each would get with
   // only the per-tree cap); trees with the same geometry need the same, so they get the same
   // cap and can share their mesh.
-  std::vector<size_t> cap(scene.tree_count(), options.max_joints);
+  std::vector<size_t> cap(tree_count, options.max_joints);
   if (options.joint_budget > 0) {
     std::map<const Tree*, size_t> need_of;
-    std::vector<size_t> need(scene.tree_count());
-    for (size_t i = 0; i < scene.tree_count(); ++i) {
-      const Tree* t = &scene.tree(i);
+    std::vector<size_t> need(tree_count);
+    for (size_t i = 0; i < tree_count; ++i) {
+      const Tree* t = &tree_at(i);
       auto it = need_of.find(t);
       if (it == need_of.end())
         it = need_of.emplace(t, plan_gltf_joints(*t, options.max_joints, options.leaf_flutter).joints.size()).first;
@@ -156,17 +176,17 @@ GltfExportStats export_scene_gltf(const SceneDesc& scene_desc, const std::filesy
     size_t sum = 0;
     for (size_t c : cap) sum += c;
     if (sum > options.joint_budget)
-      notes.push_back("the scene's " + std::to_string(scene.tree_count()) + " trees need at least one joint each, " +
+      notes.push_back("the scene's " + std::to_string(tree_count) + " trees need at least one joint each, " +
                       std::to_string(sum) + " in all, over the joint budget of " + std::to_string(options.joint_budget) +
                       " (--joint-budget)");
   }
 
   GltfWriter writer(options);
-  for (size_t i = 0; i < scene.tree_count(); ++i) {
+  for (size_t i = 0; i < tree_count; ++i) {
     const SceneTreeDesc& td = desc.trees[i];
     GltfTreeInput in;
-    in.tree = &scene.tree(i);
-    in.instance = scene.instance_matrix(i);
+    in.tree = &tree_at(i);
+    in.instance = scene_instance_matrix(td);
     in.name = "tree" + std::to_string(i) + " " + (td.params.name.empty() ? td.species : td.params.name);
     in.species = td.species;
     in.seed = td.seed;
@@ -201,14 +221,14 @@ GltfExportStats export_scene_gltf(const SceneDesc& scene_desc, const std::filesy
     scene.step(dt, options.threads);
     tick();
   }
-  std::vector<const Pose*> poses(scene.tree_count());
+  std::vector<const Pose*> poses(tree_count);
   for (size_t k = 0; k < S; ++k) {
     if (k > 0)
       for (size_t s = 0; s < substeps; ++s) {
         scene.step(dt, options.threads);
         if (s + 1 < substeps) tick();
       }
-    for (size_t i = 0; i < poses.size(); ++i) poses[i] = &scene.pose(i);
+    for (size_t i = 0; i < poses.size(); ++i) poses[i] = &scene.pose(sim_index[i]);
     writer.add_sample(k, poses);
     tick();
   }
@@ -218,6 +238,7 @@ GltfExportStats export_scene_gltf(const SceneDesc& scene_desc, const std::filesy
                     " joints: Godot 3 animates at most 1024 bones per file (the rest stay at rest there); "
                     "--joint-budget 1024 fits it");
   stats.notes = notes;
+  stats.simulated_trees = scene.tree_count();
   stats.estimated_bytes = estimate.output_bytes;
   stats.estimated_peak_bytes = estimate.peak_bytes;
   return stats;

@@ -23,6 +23,11 @@
 #include "treesway/core/parallel.h"
 
 namespace treesway {
+namespace {
+
+Quat instance_yaw(const SceneTreeDesc& td) { return angle_axis(static_cast<float>(radians(td.yaw_deg)), kUp); }
+
+}  // namespace
 
 SceneDesc scene_from_preset(const std::string& preset, uint64_t seed) {
   SceneDesc d;
@@ -201,7 +206,7 @@ struct Scene::Impl {
       Instance in;
       in.tmpl = ti;
       in.position = td.position;
-      in.yaw = angle_axis(static_cast<float>(radians(td.yaw_deg)), kUp);
+      in.yaw = instance_yaw(td);
       const Template& tp = templates[ti];
       if (tp.beam) {
         auto beam = std::make_unique<sim::BeamSolver>(tp.beam, *tp.tree, kernels, /*leaf_rotations=*/false);
@@ -526,6 +531,9 @@ std::array<size_t, 3> Scene::sway_lod_counts() const {
 Mat4 Scene::instance_matrix(size_t i) const {
   const auto& in = impl_->instances.at(i);
   return glm::translate(Mat4(1.0f), in.position) * glm::mat4_cast(in.yaw);
+}
+Mat4 scene_instance_matrix(const SceneTreeDesc& td) {
+  return glm::translate(Mat4(1.0f), td.position) * glm::mat4_cast(instance_yaw(td));
 }
 const WindField& Scene::wind() const { return impl_->wind; }
 double Scene::trunk_frequency_hz(size_t i) const { return impl_->instances.at(i).solver->trunk_frequency_hz(); }

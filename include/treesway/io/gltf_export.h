@@ -168,6 +168,9 @@ struct GltfExportStats {
   /// With lod: triangles of levels 1 and 2 over all distinct meshes (`triangles` is level 0).
   size_t lod_triangles[2] = {0, 0};
   size_t shared_key_sets = 0;  ///< with shared_clips: instances that reuse another's keys
+  /// export_scene_gltf: instances simulated (all, or with shared_clips the first of each
+  /// template, whose keys the others play).
+  size_t simulated_trees = 0;
   /// With loop: the largest joint rotation (degrees) the seam correction spread over the
   /// clip, i.e. how far the simulation was from periodic (0 without loop).
   double loop_residual_deg = 0.0;

@@ -92,6 +92,9 @@ struct SceneDesc {
 
 /// A one-tree scene of a preset species in default wind.
 SceneDesc scene_from_preset(const std::string& preset, uint64_t seed = 1);
+/// A scene tree's frame to world (translation by position, rotation by yaw about +z): what
+/// Scene::instance_matrix gives for it, without a Scene.
+Mat4 scene_instance_matrix(const SceneTreeDesc& tree);
 
 /// The instruction set the sway kernels of a scene with `sim.kernels = requested` use on this
 /// machine: "avx512", "avx2" or "portable" (the request lowered to what CPUID and the build

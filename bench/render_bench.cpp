@@ -182,7 +182,7 @@ struct ForestRig {
     for (const auto& kind : k) {
       const Mesh bark = build_bark_mesh(kind.tree.skeleton), model = build_leaf_model(kind.aspect, kind.crossed);
       const size_t id = renderer.add_species(kind.tree, bark, model, kind.look);
-      if (n > 1) render::add_species_levels(renderer, id, kind.tree, bark, model, kind.look);
+      if (n > 1) render::add_species_levels(renderer, id, kind.tree, build_tree_lods(kind.tree, bark, model), kind.look);
     }
     int side = 1;
     while (side * side < n) ++side;

@@ -9,6 +9,7 @@
 #include <map>
 #include <tuple>
 #include <set>
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -656,6 +657,38 @@ TEST(GltfSceneExport, EstimateIsCloseAndLimitsRefuseBeforeWriting) {
   EXPECT_NO_THROW(check_export_estimate(e, small, "the scene"));
 }
 
+// The peak memory estimate grows per tree by at least what each tree costs whatever its sway
+// level: its simulation state and the writer's entry, whose joint plan maps every segment and
+// every leaf of the tree to a joint (4 bytes each; 0.5 MB a tree in scenes/forest-10k.toml,
+// where the estimate once missed it and said 5.6 GB for a 9.5 GB export: docs/gltf.md).
+TEST(GltfSceneExport, MemoryEstimateCountsTheWritersPerTreeJointMaps) {
+  GltfExportOptions o;
+  o.duration_s = 0.2;
+  o.fps = 10.0;
+  o.leaf_flutter = LeafFlutterBake::None;  // as the forest exported: no leaf joints, a map entry per leaf still
+  auto estimate = [&](size_t trees) {
+    SceneDesc desc = scene_from_preset("birch", 1);
+    desc.trees[0].sway_lod = SwayLod::trunk;  // little simulation state: the writer's share shows
+    for (size_t i = 1; i < trees; ++i) {
+      SceneTreeDesc t = desc.trees[0];
+      t.position = Vec3(8.0f * float(i), 0.0f, 0.0f);
+      desc.trees.push_back(t);
+    }
+    return estimate_scene_gltf(desc, o);
+  };
+  const GltfExportEstimate one = estimate(1), five = estimate(5);
+  ASSERT_EQ(five.templates, 1u);
+  const Tree& birch = *five.grown[0];
+  const size_t maps = 4 * (birch.skeleton.size() + birch.leaves.count());
+  EXPECT_GE(five.writer_tree_bytes, 5 * maps);
+  EXPECT_LT(five.writer_tree_bytes, 5 * maps * 2);  // vectors grown by doubling hold up to twice their size
+  const size_t per_tree = (five.peak_bytes - one.peak_bytes) / 4;
+  const size_t state = (five.simulation_bytes - one.simulation_bytes) / 4;
+  std::printf("birch at trunk level: %zu segments, %zu leaves; estimate per tree %.3f MB (simulation %.3f MB, joint maps %.3f MB)\n",
+              birch.skeleton.size(), birch.leaves.count(), double(per_tree) / 1e6, double(state) / 1e6, double(maps) / 1e6);
+  EXPECT_GE(per_tree, state + maps);
+}
+
 TEST(GltfSceneExport, CancelAndUnwritablePathLeaveNoFile) {
   const SceneDesc desc = scene_from_preset("birch", 1);
   GltfExportOptions o;
@@ -871,6 +904,7 @@ TEST(GltfSceneExport, InstancesGetTheirOwnKeysUnlessSharedClips) {
   const fs::path own_path = temp_dir() / "own.glb", shared_path = temp_dir() / "shared_clips.glb";
   const GltfExportStats own_stats = export_scene_gltf(desc, own_path, o);
   EXPECT_EQ(own_stats.shared_key_sets, 0u);
+  EXPECT_EQ(own_stats.simulated_trees, 2u);
   const tinygltf::Model own = load_gltf(own_path);
   const auto a = keys(own, 0), b = keys(own, 1);
   ASSERT_EQ(a.size(), 40u);
@@ -885,11 +919,13 @@ TEST(GltfSceneExport, InstancesGetTheirOwnKeysUnlessSharedClips) {
   o.shared_clips = true;
   const GltfExportStats shared_stats = export_scene_gltf(desc, shared_path, o);
   EXPECT_EQ(shared_stats.shared_key_sets, 1u);
+  EXPECT_EQ(shared_stats.simulated_trees, 1u) << "the second instance plays the first's keys: it need not be simulated";
   const tinygltf::Model sh = load_gltf(shared_path);
   const auto c = keys(sh, 0), d = keys(sh, 1);
   ASSERT_EQ(c.size(), d.size());
   for (size_t j = 0; j < c.size(); ++j) EXPECT_EQ(c[j].first, d[j].first);  // one set of keys for both
-  EXPECT_EQ(c[5].second, a[5].second);  // the first instance's own sway
+  // The first instance's own sway, simulated alone or beside the second: the same keys.
+  for (size_t j = 0; j < c.size(); ++j) EXPECT_EQ(c[j].second, a[j].second) << "joint " << j;
   EXPECT_LT(shared_stats.bytes, own_stats.bytes);
   EXPECT_TRUE(sh.asset.extras.Get("treesway_export").Get("shared_clips").Get<bool>());
 }

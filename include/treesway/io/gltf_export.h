@@ -106,7 +106,10 @@ struct GltfExportEstimate {
   size_t key_bytes = 0;             ///< animation keys written (shared clips: one set per mesh)
   size_t output_bytes = 0;          ///< the file (.glb, or .gltf + .bin), estimated
   size_t simulation_bytes = 0;      ///< the Scene stepped at full detail: models + every instance's state
-  size_t peak_bytes = 0;            ///< the process at its peak: simulation, the writer's keys and meshes, the document twice
+  /// The writer's per-tree joint plans and rest frames (a joint index per segment and per leaf
+  /// of every tree, shared mesh or not): ~0.5 MB a tree in the mixed forest.
+  size_t writer_tree_bytes = 0;
+  size_t peak_bytes = 0;            ///< the process at its peak: simulation, the writer's trees, keys and meshes, the document three times
   /// Per scene tree: the tree grown for its template (null where the description gave one),
   /// for export_scene_gltf to reuse rather than grow again.
   std::vector<std::shared_ptr<const Tree>> grown;
@@ -165,6 +168,9 @@ struct GltfExportStats {
   /// With lod: triangles of levels 1 and 2 over all distinct meshes (`triangles` is level 0).
   size_t lod_triangles[2] = {0, 0};
   size_t shared_key_sets = 0;  ///< with shared_clips: instances that reuse another's keys
+  /// export_scene_gltf: instances simulated (all, or with shared_clips the first of each
+  /// template, whose keys the others play).
+  size_t simulated_trees = 0;
   /// With loop: the largest joint rotation (degrees) the seam correction spread over the
   /// clip, i.e. how far the simulation was from periodic (0 without loop).
   double loop_residual_deg = 0.0;

@@ -40,12 +40,18 @@ namespace treesway {
 /// Levels including the full one (0, 1, 2).
 constexpr int kLodLevels = 3;
 
+/// Tree height in pixels below which level 1 and level 2 take over: the switching heights
+/// chosen from the image error measured at them (tests/gl/lod_gltest.cpp, bench/results/lod.md).
+/// The one source of these numbers: LodOptions::switch_height_px (the meshes, the glTF export's
+/// MSFT_screencoverage) and the renderer's render::LodOptions::lod1_px / lod2_px default to them.
+inline constexpr std::array<float, kLodLevels - 1> kLodSwitchHeightPx{280.0f, 120.0f};
+
 struct LodOptions {
   /// Share of the full tree's triangles (bark + leaves) that levels 1 and 2 aim at (level 2:
   /// at most; its cards are one per leaf-bearing segment at the finest).
   std::array<float, 2> triangle_ratio{0.40f, 0.20f};
   /// Tree height in pixels below which level 1 and level 2 are drawn (see lod_switch_distance).
-  std::array<float, 2> switch_height_px{280.0f, 120.0f};
+  std::array<float, 2> switch_height_px = kLodSwitchHeightPx;
   float fov_deg = 40.0f;        ///< vertical field of view the switching heights refer to
   int screen_height_px = 1080;  ///< screen rows the switching heights refer to
   /// A branch whose base diameter projects below this many pixels at the level's switching
@@ -125,6 +131,10 @@ float lod_switch_distance(float height_m, int level, const LodOptions& options =
 int lod_level_at(float height_m, float distance_m, const LodOptions& options = {});
 /// Height of a tree (m): its highest segment tip above its base.
 float tree_height(const Tree& tree);
+
+/// Whether this build can make LOD meshes: false in a build without meshoptimizer (the
+/// browser build), where build_tree_lods throws RuntimeError.
+bool lod_meshes_available();
 
 /// Builds levels 0..2 of `tree` from its full bark mesh (build_bark_mesh of its skeleton)
 /// and its leaf model (build_leaf_model). Deterministic: the same inputs give the same

@@ -98,10 +98,11 @@ struct LeafSlots {
   }
 };
 
-/// v resized to n, its memory mapped first (core/prefault.h): a full crown's leaf arrays are
-/// tens of MB, and one fault per page cost more than the values (bench/results/tree.md).
+/// v resized to n, not zero-filled (every slot is written), its memory mapped first
+/// (core/prefault.h): a full crown's leaf arrays are tens of MB, and one fault per page cost
+/// more than the values (bench/results/tree.md).
 template <class T>
-void size_leaf_array(std::vector<T>& v, size_t n, int threads) {
+void size_leaf_array(NoZeroVector<T>& v, size_t n, int threads) {
   v.clear();
   v.reserve(n);
   prefault(v, resolve_threads(threads));
@@ -112,7 +113,8 @@ void size_leaf_array(std::vector<T>& v, size_t n, int threads) {
 /// cross-section at a point is proportional to the leaf area it supplies beyond that point.
 /// Each segment is thickened to at least the radius whose cross-section carries its distal
 /// leaf area at `ratio` m^2 of leaf per cm^2 of wood; the leaves move out with the bark.
-void apply_pipe_model(float ratio, Tree& tree, const std::vector<Vec3>& leaf_radial, const std::vector<float>& leaf_f) {
+void apply_pipe_model(float ratio, Tree& tree, const NoZeroVector<Vec3>& leaf_radial, const NoZeroVector<float>& leaf_f,
+                      int threads) {
   Skeleton& sk = tree.skeleton;
   const Leaves& lv = tree.leaves;
   const size_t n = sk.size();
@@ -133,14 +135,18 @@ void apply_pipe_model(float ratio, Tree& tree, const std::vector<Vec3>& leaf_rad
     sk.radius_base[k] = std::max(sk.radius_base[k], float(std::sqrt(base * per_m2)));
     sk.radius_tip[k] = std::max(sk.radius_tip[k], float(std::sqrt(tip[k] * per_m2)));
   }
+  // Each leaf moves by itself: blocks of leaves on the threads.
   Leaves& out = tree.leaves;
-  for (size_t i = 0; i < out.count(); ++i) {
-    const auto s = size_t(out.segment[i]);
-    const float f = leaf_f[i];
-    const float r0 = old_base[s] + (old_tip[s] - old_base[s]) * f;
-    const float r1 = sk.radius_base[s] + (sk.radius_tip[s] - sk.radius_base[s]) * f;
-    out.position[i] += leaf_radial[i] * (r1 - r0);
-  }
+  const size_t t = std::max<size_t>(1, std::min<size_t>(size_t(resolve_threads(threads)), out.count() / 16384 + 1));
+  parallel_for(out.count(), int(t), [&](size_t i0, size_t i1) {
+    for (size_t i = i0; i < i1; ++i) {
+      const auto s = size_t(out.segment[i]);
+      const float f = leaf_f[i];
+      const float r0 = old_base[s] + (old_tip[s] - old_base[s]) * f;
+      const float r1 = sk.radius_base[s] + (sk.radius_tip[s] - sk.radius_base[s]) * f;
+      out.position[i] += leaf_radial[i] * (r1 - r0);
+    }
+  });
 }
 
 /// Leaves along the leaf-bearing wood of every branch (bearing_from), spaced evenly with
@@ -196,8 +202,8 @@ void grow_leaves(const LeafParams& l, const ShootParams& sh, uint64_t seed, cons
                      "shoots.spacing in the tree file)");
   Leaves& lv = tree.leaves;
   const bool pipe = l.pipe_ratio > 0.0f;
-  std::vector<Vec3> leaf_radial;
-  std::vector<float> leaf_f;
+  NoZeroVector<Vec3> leaf_radial;
+  NoZeroVector<float> leaf_f;
   size_leaf_array(lv.segment, total, threads);
   size_leaf_array(lv.position, total, threads);
   size_leaf_array(lv.rotation, total, threads);
@@ -306,7 +312,7 @@ void grow_leaves(const LeafParams& l, const ShootParams& sh, uint64_t seed, cons
       for (size_t b = branch_at(k), e = branch_at(k + 1); b < e; ++b) place_branch(b);
     }
   });
-  if (pipe) apply_pipe_model(l.pipe_ratio, tree, leaf_radial, leaf_f);
+  if (pipe) apply_pipe_model(l.pipe_ratio, tree, leaf_radial, leaf_f, threads);
 }
 
 }  // namespace

@@ -18,12 +18,14 @@ void Skeleton::resize(size_t n) {
 }
 
 void Leaves::resize(size_t n) {
-  segment.resize(n);
-  position.resize(n);
-  rotation.resize(n);
-  size.resize(n);
-  tint.resize(n);
-  phase.resize(n);
+  // Zeroed, as a std::vector's resize would (the arrays' own resize(n) leaves new elements
+  // unwritten).
+  segment.resize(n, 0);
+  position.resize(n, Vec3(0.0f));
+  rotation.resize(n, Quat(0.0f, 0.0f, 0.0f, 0.0f));
+  size.resize(n, 0.0f);
+  tint.resize(n, 0.0f);
+  phase.resize(n, 0.0f);
 }
 
 void Leaves::validate_blade() const {

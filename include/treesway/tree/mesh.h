@@ -5,13 +5,10 @@
 #pragma once
 
 #include <cstdint>
-#include <memory>
-#include <new>
-#include <type_traits>
-#include <utility>
 #include <vector>
 
 #include "treesway/core/math.h"
+#include "treesway/core/no_zero_vector.h"
 #include "treesway/tree/skeleton.h"
 
 namespace treesway {
@@ -27,31 +24,11 @@ struct MeshVertex {
 };
 static_assert(sizeof(MeshVertex) == 40, "MeshVertex is uploaded to the GPU as is");
 
-/// An allocator whose new elements are default-initialised, so a resized array of MeshVertex
-/// (trivial) is not zero-filled first: the mesh builders size their arrays and then write
-/// every element, and zeroing the tens of MB of a full crown's leaf mesh first was a whole
-/// extra pass over memory, serial beside the parallel fill (bench/results/tree.md run 7).
-/// A MeshVertices grown by resize() holds indeterminate values until written.
-template <class T, class Base = std::allocator<T>>
-struct NoZeroAllocator : Base {
-  template <class U>
-  struct rebind {
-    using other = NoZeroAllocator<U, typename std::allocator_traits<Base>::template rebind_alloc<U>>;
-  };
-  using Base::Base;
-  NoZeroAllocator() = default;
-  template <class U, class B>
-  NoZeroAllocator(const NoZeroAllocator<U, B>& other) noexcept : Base(other) {}
-  template <class U>
-  void construct(U* p) noexcept(std::is_nothrow_default_constructible_v<U>) {
-    ::new (static_cast<void*>(p)) U;
-  }
-  template <class U, class... Args>
-  void construct(U* p, Args&&... args) {
-    std::allocator_traits<Base>::construct(static_cast<Base&>(*this), p, std::forward<Args>(args)...);
-  }
-};
-using MeshVertices = std::vector<MeshVertex, NoZeroAllocator<MeshVertex>>;
+/// The vertices of a mesh: a std::vector that does not zero new elements (core/no_zero_vector.h):
+/// the mesh builders size the array and then write every vertex, and zeroing the tens of MB of
+/// a full crown's leaf mesh first was a whole extra pass over memory, serial beside the parallel
+/// fill (bench/results/tree.md run 7). Elements added by resize() are indeterminate until written.
+using MeshVertices = NoZeroVector<MeshVertex>;
 
 struct Mesh {
   MeshVertices vertices;

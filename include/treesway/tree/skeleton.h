@@ -15,6 +15,7 @@
 
 #include "treesway/core/limits.h"
 #include "treesway/core/math.h"
+#include "treesway/core/no_zero_vector.h"
 
 namespace treesway {
 
@@ -53,13 +54,16 @@ struct Skeleton {
 /// glRotatef), attached to a segment of a terminal branch.
 /// Leaf model frame: the stalk at the origin, the blade along local +y, its face normal +z,
 /// blade length 1 and width `LeafParams::aspect` before scaling by `size`.
+///
+/// The arrays are NoZeroVector (core/no_zero_vector.h): generate_tree sizes them and writes every
+/// leaf from several threads without zero-filling them first; Leaves::resize zeroes new leaves.
 struct Leaves {
-  std::vector<int32_t> segment;  ///< carrying segment (of a terminal branch)
-  std::vector<Vec3> position;    ///< stalk position in the segment's local frame (m)
-  std::vector<Quat> rotation;    ///< orientation relative to the segment's local frame
-  std::vector<float> size;       ///< blade length (m)
-  std::vector<float> tint;       ///< colour variation in [-1, 1]
-  std::vector<float> phase;      ///< per-leaf random value in [0, 1) for motion variation
+  NoZeroVector<int32_t> segment;  ///< carrying segment (of a terminal branch)
+  NoZeroVector<Vec3> position;    ///< stalk position in the segment's local frame (m)
+  NoZeroVector<Quat> rotation;    ///< orientation relative to the segment's local frame
+  NoZeroVector<float> size;       ///< blade length (m)
+  NoZeroVector<float> tint;       ///< colour variation in [-1, 1]
+  NoZeroVector<float> phase;      ///< per-leaf random value in [0, 1) for motion variation
   /// The blade on its card, for the solvers' drag and mass (docs/physics.md "Leaves"): card
   /// width / length (LeafParams::aspect) and the share of the card the species' outline
   /// covers (leaf_card_fill, include/treesway/tree/appearance.h). generate_tree sets both from
@@ -71,6 +75,7 @@ struct Leaves {
   double blade_area(size_t i) const { return double(blade_fill) * double(blade_aspect) * double(size[i]) * double(size[i]); }
 
   size_t count() const { return segment.size(); }
+  /// Resizes every array to n; new leaves are all zero (segment 0, a zero quaternion: set them).
   void resize(size_t n);
   /// Throws InputError unless blade_aspect is in [0.01, 4] (LeafParams::aspect's range) and
   /// blade_fill in (0, 1] (the solvers call it: a Tree may be built by hand).

@@ -71,4 +71,21 @@ void prefault(const std::vector<T, A>& v, int threads) {
   });
 }
 
+/// v holding n elements in fresh, mapped memory, for a builder that then writes every element
+/// (on `threads` threads): cleared, reserved, prefaulted on the threads, resized. With a
+/// NoZeroVector the new elements are left unwritten; a std::vector zeroes them.
+template <class T, class A>
+void resize_prefaulted(std::vector<T, A>& v, size_t n, int threads) {
+  v.clear();
+  v.reserve(n);
+  prefault(v, resolve_threads(threads));
+  v.resize(n);
+}
+
+/// How many threads a loop over n items uses: up to `threads` (0: all), one per `grain` items
+/// at least, so a small tree is not cut into blocks that cost more to hand out than to run.
+inline int threads_for(size_t n, int threads, size_t grain) {
+  return int(std::max<size_t>(1, std::min<size_t>(size_t(resolve_threads(threads)), n / grain + 1)));
+}
+
 }  // namespace treesway

@@ -98,17 +98,6 @@ struct LeafSlots {
   }
 };
 
-/// v resized to n, not zero-filled (every slot is written), its memory mapped first
-/// (core/prefault.h): a full crown's leaf arrays are tens of MB, and one fault per page cost
-/// more than the values (bench/results/tree.md).
-template <class T>
-void size_leaf_array(NoZeroVector<T>& v, size_t n, int threads) {
-  v.clear();
-  v.reserve(n);
-  prefault(v, resolve_threads(threads));
-  v.resize(n);
-}
-
 /// Pipe model (Shinozaki, Yoda, Hozumi & Kira 1964, Jpn. J. Ecol. 14: 97-105): the wood
 /// cross-section at a point is proportional to the leaf area it supplies beyond that point.
 /// Each segment is thickened to at least the radius whose cross-section carries its distal
@@ -137,8 +126,7 @@ void apply_pipe_model(float ratio, Tree& tree, const NoZeroVector<Vec3>& leaf_ra
   }
   // Each leaf moves by itself: blocks of leaves on the threads.
   Leaves& out = tree.leaves;
-  const size_t t = std::max<size_t>(1, std::min<size_t>(size_t(resolve_threads(threads)), out.count() / 16384 + 1));
-  parallel_for(out.count(), int(t), [&](size_t i0, size_t i1) {
+  parallel_for(out.count(), threads_for(out.count(), threads, 16384), [&](size_t i0, size_t i1) {
     for (size_t i = i0; i < i1; ++i) {
       const auto s = size_t(out.segment[i]);
       const float f = leaf_f[i];
@@ -204,15 +192,15 @@ void grow_leaves(const LeafParams& l, const ShootParams& sh, uint64_t seed, cons
   const bool pipe = l.pipe_ratio > 0.0f;
   NoZeroVector<Vec3> leaf_radial;
   NoZeroVector<float> leaf_f;
-  size_leaf_array(lv.segment, total, threads);
-  size_leaf_array(lv.position, total, threads);
-  size_leaf_array(lv.rotation, total, threads);
-  size_leaf_array(lv.size, total, threads);
-  size_leaf_array(lv.tint, total, threads);
-  size_leaf_array(lv.phase, total, threads);
+  resize_prefaulted(lv.segment, total, threads);
+  resize_prefaulted(lv.position, total, threads);
+  resize_prefaulted(lv.rotation, total, threads);
+  resize_prefaulted(lv.size, total, threads);
+  resize_prefaulted(lv.tint, total, threads);
+  resize_prefaulted(lv.phase, total, threads);
   if (pipe) {
-    size_leaf_array(leaf_radial, total, threads);
-    size_leaf_array(leaf_f, total, threads);
+    resize_prefaulted(leaf_radial, total, threads);
+    resize_prefaulted(leaf_f, total, threads);
   }
   const LeafSlots out{lv.segment.data(), lv.position.data(), lv.rotation.data(), lv.size.data(), lv.tint.data(),
                       lv.phase.data(),   pipe ? leaf_radial.data() : nullptr,  pipe ? leaf_f.data() : nullptr};
@@ -303,7 +291,7 @@ void grow_leaves(const LeafParams& l, const ShootParams& sh, uint64_t seed, cons
   // the last, finest levels, which come last in breadth-first order): block k starts at the
   // first branch whose leaves start at or after k / t of the total. The split changes which
   // thread writes a slot, never what is written.
-  const size_t t = std::max<size_t>(1, std::min<size_t>(size_t(resolve_threads(threads)), total / 4096 + 1));
+  const auto t = size_t(threads_for(total, threads, 4096));
   parallel_for(t, int(t), [&](size_t k0, size_t k1) {
     for (size_t k = k0; k < k1; ++k) {
       const auto branch_at = [&](size_t j) {

@@ -430,12 +430,8 @@ void build_bark_mesh(const Skeleton& sk, const BarkMeshOptions& options, MeshVer
 Mesh build_bark_mesh(const Skeleton& skeleton, const BarkMeshOptions& options) {
   const MeshSizes s = bark_mesh_sizes(skeleton, options);
   Mesh m;
-  m.vertices.reserve(s.vertices);
-  m.indices.reserve(s.indices);
-  prefault(m.vertices);
-  prefault(m.indices);
-  m.vertices.resize(s.vertices);
-  m.indices.resize(s.indices);
+  resize_prefaulted(m.vertices, s.vertices, 1);
+  resize_prefaulted(m.indices, s.indices, 1);
   build_bark_mesh(skeleton, options, m.vertices.data(), m.indices.data());
   return m;
 }
@@ -469,16 +465,9 @@ Mesh build_leaf_mesh(const Tree& tree, const Mesh& leaf_model, std::vector<uint3
   // vertices and indices have fixed places and blocks of leaves can be baked on several
   // threads at once, each writing its own range.
   Mesh m;
-  const int t_all = resolve_threads(threads);
-  auto size_array = [t_all](auto& v, size_t n) {
-    v.clear();
-    v.reserve(n);
-    prefault(v, t_all);
-    v.resize(n);
-  };
-  size_array(m.vertices, nl * mv);
-  size_array(m.indices, nl * mi);
-  if (leaf_of_vertex) size_array(*leaf_of_vertex, nl * mv);
+  resize_prefaulted(m.vertices, nl * mv, threads);
+  resize_prefaulted(m.indices, nl * mi, threads);
+  if (leaf_of_vertex) resize_prefaulted(*leaf_of_vertex, nl * mv, threads);
   // A card's vertices share their normal: it is rotated once per run of equal model normals.
   std::vector<uint8_t> new_normal(mv);
   for (size_t k = 0; k < mv; ++k)
@@ -486,8 +475,7 @@ Mesh build_leaf_mesh(const Tree& tree, const Mesh& leaf_model, std::vector<uint3
   MeshVertex* const vertices = m.vertices.data();
   uint32_t* const indices = m.indices.data();
   uint32_t* const owner = leaf_of_vertex ? leaf_of_vertex->data() : nullptr;
-  const size_t t = std::max<size_t>(1, std::min<size_t>(size_t(resolve_threads(threads)), nl / 4096 + 1));
-  parallel_for(nl, int(t), [&](size_t i0, size_t i1) {
+  parallel_for(nl, threads_for(nl, threads, 4096), [&](size_t i0, size_t i1) {
     for (size_t i = i0; i < i1; ++i) {
       const auto s = size_t(lv.segment[i]);
       // The paper's glTranslatef / glRotatef / glScalef on the one leaf model, in the rest pose.
